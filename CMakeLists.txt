@@ -1,0 +1,61 @@
+cmake_minimum_required(VERSION 3.25)
+project(graspdreamer_bench VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(GD_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(GD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(GD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(GD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# MuJoCo's package config needs Qhull's headers and GL/gl.h, which it does not
+# declare; FindOpenGL must run after it (see shared/reference/build.md).
+find_package(mujoco 2.2.2 REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(assimp 5.2 REQUIRED)
+find_package(fcl 0.7 REQUIRED)
+find_package(NLopt 2.7 REQUIRED)
+find_package(embree 3.13 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(TBB 2021 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
+
+include(cmake/GdModule.cmake)
+
+# Headers are included as "module/file.h" from the project root.
+set(GD_INCLUDE_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+set(GD_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH
+    "The shared folder with reference data (tests skip what needs it when absent)")
+
+# Module order, one way: assets -> (retarget, metrics, render) -> results -> harness.
+add_subdirectory(assets)
+add_subdirectory(retarget)
+add_subdirectory(metrics)
+add_subdirectory(render)
+add_subdirectory(results)
+add_subdirectory(harness)
+add_subdirectory(benchmarks)
+
+if(GD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,155 @@
+#include "assets/mesh.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <fmt/format.h>
+
+#include <assimp/Importer.hpp>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+
+#include "assets/error.h"
+
+namespace gd::assets {
+namespace {
+
+TriangleMesh ConvertMesh(const aiMesh& in, const std::string& name,
+                         const std::filesystem::path& path) {
+  TriangleMesh out;
+  out.name = name;
+  out.vertices.resize(3, in.mNumVertices);
+  for (unsigned i = 0; i < in.mNumVertices; ++i) {
+    out.vertices.col(i) << in.mVertices[i].x, in.mVertices[i].y, in.mVertices[i].z;
+  }
+  int num_triangles = 0;
+  for (unsigned f = 0; f < in.mNumFaces; ++f) num_triangles += in.mFaces[f].mNumIndices == 3;
+  out.faces.resize(3, num_triangles);
+  int t = 0;
+  for (unsigned f = 0; f < in.mNumFaces; ++f) {
+    const aiFace& face = in.mFaces[f];
+    if (face.mNumIndices != 3) continue;  // points and lines carry no surface
+    for (int k = 0; k < 3; ++k) {
+      if (face.mIndices[k] >= in.mNumVertices) {
+        throw InputError(
+            fmt::format("{}: group '{}': face {} refers to vertex {}, but there are {}",
+                        path.string(), name, f, face.mIndices[k], in.mNumVertices));
+      }
+      out.faces(k, t) = static_cast<int>(face.mIndices[k]);
+    }
+    ++t;
+  }
+  return out;
+}
+
+// Appends `b` to `a`, offsetting b's face indices.
+void Append(TriangleMesh& a, const TriangleMesh& b) {
+  const int nv = a.num_vertices(), nf = a.num_faces();
+  a.vertices.conservativeResize(3, nv + b.num_vertices());
+  a.vertices.rightCols(b.num_vertices()) = b.vertices;
+  a.faces.conservativeResize(3, nf + b.num_faces());
+  a.faces.rightCols(b.num_faces()) = b.faces.array() + nv;
+}
+
+}  // namespace
+
+Eigen::AlignedBox3d TriangleMesh::Bounds() const {
+  Eigen::AlignedBox3d box;
+  for (int i = 0; i < num_vertices(); ++i) box.extend(vertices.col(i));
+  return box;
+}
+
+std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(fmt::format("{}: mesh file not found", path.string()));
+  }
+  Assimp::Importer importer;
+  // Keep faces as written (no normal or winding fix-ups), but share identical
+  // vertices: the OBJ importer otherwise gives every face its own corners.
+  const aiScene* scene = importer.ReadFile(
+      path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+                         aiProcess_ValidateDataStructure | aiProcess_FindInvalidData);
+  if (scene == nullptr || scene->mRootNode == nullptr) {
+    throw InputError(
+        fmt::format("{}: cannot read mesh: {}", path.string(), importer.GetErrorString()));
+  }
+
+  // Groups in file order: the root's children for OBJ objects/groups, or the
+  // root itself for single-object formats.
+  std::vector<TriangleMesh> groups;
+  auto visit = [&](const aiNode& node, auto&& self) -> void {
+    if (node.mNumMeshes > 0) {
+      TriangleMesh group;
+      group.name = node.mName.length > 0 ? node.mName.C_Str() : path.stem().string();
+      group.vertices.resize(3, 0);
+      group.faces.resize(3, 0);
+      for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+        if (node.mMeshes[m] >= scene->mNumMeshes) {
+          throw InputError(fmt::format("{}: malformed scene graph", path.string()));
+        }
+        Append(group, ConvertMesh(*scene->mMeshes[node.mMeshes[m]], group.name, path));
+      }
+      if (group.num_faces() > 0) groups.push_back(std::move(group));
+    }
+    for (unsigned c = 0; c < node.mNumChildren; ++c) self(*node.mChildren[c], self);
+  };
+  visit(*scene->mRootNode, visit);
+  if (groups.empty()) throw InputError(fmt::format("{}: the mesh has no triangles", path.string()));
+  return groups;
+}
+
+TriangleMesh ReadMesh(const std::filesystem::path& path) {
+  std::vector<TriangleMesh> groups = ReadMeshGroups(path);
+  TriangleMesh merged = std::move(groups.front());
+  for (size_t i = 1; i < groups.size(); ++i) Append(merged, groups[i]);
+  merged.name = path.stem().string();
+  return merged;
+}
+
+void WriteObjGroups(const std::filesystem::path& path, const std::vector<TriangleMesh>& meshes) {
+  std::string text;
+  int offset = 1;  // OBJ indices are 1-based and global across groups
+  for (const TriangleMesh& mesh : meshes) {
+    text += fmt::format("o {}\n", mesh.name);
+    for (int i = 0; i < mesh.num_vertices(); ++i) {
+      text += fmt::format("v {:.9g} {:.9g} {:.9g}\n", mesh.vertices(0, i), mesh.vertices(1, i),
+                          mesh.vertices(2, i));
+    }
+    for (int f = 0; f < mesh.num_faces(); ++f) {
+      text += fmt::format("f {} {} {}\n", mesh.faces(0, f) + offset, mesh.faces(1, f) + offset,
+                          mesh.faces(2, f) + offset);
+    }
+    offset += mesh.num_vertices();
+  }
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw InputError(fmt::format("{}: cannot write", path.string()));
+}
+
+std::string EncodeMsh(const TriangleMesh& mesh) {
+  const int32_t header[4] = {mesh.num_vertices(), 0, 0, mesh.num_faces()};
+  std::string bytes(sizeof(header) + sizeof(float) * 3 * mesh.num_vertices() +
+                        sizeof(int32_t) * 3 * mesh.num_faces(),
+                    '\0');
+  char* p = bytes.data();
+  std::memcpy(p, header, sizeof(header));
+  p += sizeof(header);
+  for (int i = 0; i < mesh.num_vertices(); ++i) {
+    for (int k = 0; k < 3; ++k) {
+      const float v = static_cast<float>(mesh.vertices(k, i));
+      std::memcpy(p, &v, sizeof(v));
+      p += sizeof(v);
+    }
+  }
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int32_t v = mesh.faces(k, f);
+      std::memcpy(p, &v, sizeof(v));
+      p += sizeof(v);
+    }
+  }
+  return bytes;
+}
+
+}  // namespace gd::assets

@@ -1,0 +1,40 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace gd::assets {
+
+// A triangle mesh in its file's frame. Units are whatever the file holds;
+// readers of datasets convert to metres.
+struct TriangleMesh {
+  std::string name;           // the OBJ group/object name, or the file stem
+  Eigen::Matrix3Xd vertices;  // one column per vertex
+  Eigen::Matrix3Xi faces;     // one column per triangle, counter-clockwise seen from outside
+
+  int num_vertices() const { return static_cast<int>(vertices.cols()); }
+  int num_faces() const { return static_cast<int>(faces.cols()); }
+  Eigen::AlignedBox3d Bounds() const;
+};
+
+// Reads OBJ, STL (binary or ASCII), PLY and the other formats assimp knows.
+// Each OBJ object/group becomes its own mesh, in file order (DexGraspNet's
+// decomposed.obj keeps one CoACD convex piece per `o convex_i` group).
+// Throws gd::InputError naming the file when it cannot be read or is malformed
+// (face indices out of range, no triangles).
+std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path);
+
+// Reads a file as one mesh, with every group merged.
+TriangleMesh ReadMesh(const std::filesystem::path& path);
+
+// Writes meshes as one OBJ file with an `o <name>` group each.
+void WriteObjGroups(const std::filesystem::path& path, const std::vector<TriangleMesh>& meshes);
+
+// MuJoCo's binary .msh format (vertex and face counts, float32 vertices, int32
+// faces): exact, fast to parse, and read from a VFS without a temporary file.
+std::string EncodeMsh(const TriangleMesh& mesh);
+
+}  // namespace gd::assets

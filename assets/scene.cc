@@ -1,0 +1,250 @@
+#include "assets/scene.h"
+
+#include <fmt/format.h>
+#include <tinyxml2.h>
+
+#include <cmath>
+#include <set>
+
+#include "assets/error.h"
+
+namespace gd::assets {
+namespace {
+
+using tinyxml2::XMLDocument;
+using tinyxml2::XMLElement;
+
+XMLElement* Child(XMLDocument& doc, XMLElement* parent, const char* name, bool first = false) {
+  XMLElement* e = doc.NewElement(name);
+  first ? parent->InsertFirstChild(e) : parent->InsertEndChild(e);
+  return e;
+}
+
+XMLElement* FindOrAdd(XMLDocument& doc, XMLElement* parent, const char* name) {
+  XMLElement* e = parent->FirstChildElement(name);
+  return e ? e : Child(doc, parent, name);
+}
+
+XMLElement* FindBody(XMLElement* e, const std::string& name) {
+  for (XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+    if (std::string(c->Name()) == "body") {
+      if (const char* n = c->Attribute("name"); n && name == n) return c;
+      if (XMLElement* found = FindBody(c, name)) return found;
+    }
+  }
+  return nullptr;
+}
+
+std::string F(double v) { return fmt::format("{:.10g}", v); }
+
+}  // namespace
+
+double MeshVolume(const TriangleMesh& mesh) {
+  double volume = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)),
+                          b = mesh.vertices.col(mesh.faces(1, f)),
+                          c = mesh.vertices.col(mesh.faces(2, f));
+    volume += a.dot(b.cross(c)) / 6.0;
+  }
+  return volume;
+}
+
+std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
+                             const SceneOptions& options,
+                             std::map<std::string, std::string>& files) {
+  XMLDocument doc;
+  if (doc.Parse(hand.mjcf.c_str()) != tinyxml2::XML_SUCCESS) {
+    throw InputError(
+        fmt::format("{}: the hand's MJCF does not parse: {}", hand.source, doc.ErrorStr()));
+  }
+  files = hand.files;
+  XMLElement* mujoco = doc.RootElement();
+
+  while (XMLElement* e = mujoco->FirstChildElement("option")) mujoco->DeleteChild(e);
+  XMLElement* option = Child(doc, mujoco, "option", true);
+  option->SetAttribute("timestep", F(options.timestep).c_str());
+  option->SetAttribute("gravity", fmt::format("{} {} {}", F(options.gravity.x()),
+                                              F(options.gravity.y()), F(options.gravity.z()))
+                                      .c_str());
+  option->SetAttribute("integrator", options.integrator.c_str());
+  option->SetAttribute("cone", options.cone.c_str());
+  option->SetAttribute("impratio", F(options.impratio).c_str());
+  option->SetAttribute("noslip_iterations", options.noslip_iterations);
+  option->SetAttribute("iterations", options.solver_iterations);
+  // 2.2.2 sizes its buffers up front; the defaults are too small for a hand in contact.
+  XMLElement* size = FindOrAdd(doc, mujoco, "size");
+  size->SetAttribute("njmax", options.njmax);
+  size->SetAttribute("nconmax", options.nconmax);
+  size->SetAttribute("nstack", options.nstack);
+
+  XMLElement* worldbody = mujoco->FirstChildElement("worldbody");
+  XMLElement* root = FindBody(worldbody, hand.root_body);
+  if (root == nullptr)
+    throw InputError(
+        fmt::format("{}: root body '{}' not in the MJCF", hand.source, hand.root_body));
+  if (root->Parent() != worldbody) {
+    throw InputError(
+        fmt::format("{}: root body '{}' must be the top-level body", hand.source, hand.root_body));
+  }
+  XMLElement* free = doc.NewElement("freejoint");
+  free->SetAttribute("name", "gd_hand_root");
+  root->InsertFirstChild(free);
+  if (options.mount == HandMount::kMocap) {
+    XMLElement* mocap = Child(doc, worldbody, "body");
+    mocap->SetAttribute("name", "gd_hand_mocap");
+    mocap->SetAttribute("mocap", "true");
+    XMLElement* weld = Child(doc, FindOrAdd(doc, mujoco, "equality"), "weld");
+    weld->SetAttribute("name", "gd_hand_mount");
+    weld->SetAttribute("body1", "gd_hand_mocap");
+    weld->SetAttribute("body2", hand.root_body.c_str());
+    weld->SetAttribute("relpose", "0 0 0 1 0 0 0");
+    weld->SetAttribute("solref", "0.01 1");
+  }
+
+  if (options.position_actuators) {
+    // Joints another joint follows (mimic equalities) are driven through it.
+    std::set<std::string> followers;
+    if (XMLElement* equality = mujoco->FirstChildElement("equality")) {
+      for (XMLElement* e = equality->FirstChildElement("joint"); e;
+           e = e->NextSiblingElement("joint")) {
+        if (const char* j = e->Attribute("joint1"); j && e->Attribute("joint2"))
+          followers.insert(j);
+      }
+    }
+    while (XMLElement* e = mujoco->FirstChildElement("actuator")) mujoco->DeleteChild(e);
+    XMLElement* actuator = Child(doc, mujoco, "actuator");
+    for (const HandJoint& joint : hand.joints) {
+      if (followers.count(joint.name)) continue;
+      XMLElement* a = Child(doc, actuator, "general");
+      a->SetAttribute("name", ("gd_act_" + joint.name).c_str());
+      a->SetAttribute("joint", joint.name.c_str());
+      a->SetAttribute("gainprm", F(options.control.kp).c_str());
+      a->SetAttribute("biastype", "affine");
+      a->SetAttribute(
+          "biasprm",
+          fmt::format("0 {} {}", F(-options.control.kp), F(-options.control.kv)).c_str());
+      if (joint.limited) {
+        a->SetAttribute("ctrllimited", "true");
+        a->SetAttribute("ctrlrange", fmt::format("{} {}", F(joint.lower), F(joint.upper)).c_str());
+      }
+      a->SetAttribute("forcelimited", "true");
+      a->SetAttribute("forcerange", fmt::format("{} {}", F(-options.control.force_limit),
+                                                F(options.control.force_limit))
+                                        .c_str());
+    }
+  }
+
+  // The object: every attribute explicit, so the hand file's defaults cannot leak in.
+  double volume = 0;
+  for (const TriangleMesh& piece : object.pieces) volume += std::abs(MeshVolume(piece));
+  if (object.pieces.empty() || !(volume > 1e-12)) {
+    throw InputError(fmt::format("object '{}': no pieces with volume", object.name));
+  }
+  const double density = object.mass_kg / volume;
+  XMLElement* asset = FindOrAdd(doc, mujoco, "asset");
+  XMLElement* body = Child(doc, worldbody, "body");
+  body->SetAttribute("name", "gd_object");
+  if (options.object_free) Child(doc, body, "freejoint")->SetAttribute("name", "gd_object_root");
+  for (size_t i = 0; i < object.pieces.size(); ++i) {
+    const std::string mesh_name = fmt::format("gd_object_piece_{}", i);
+    files[mesh_name + ".msh"] = EncodeMsh(object.pieces[i]);
+    XMLElement* mesh = Child(doc, asset, "mesh");
+    mesh->SetAttribute("name", mesh_name.c_str());
+    mesh->SetAttribute("file", (mesh_name + ".msh").c_str());
+    XMLElement* geom = Child(doc, body, "geom");
+    geom->SetAttribute("name", mesh_name.c_str());
+    geom->SetAttribute("type", "mesh");
+    geom->SetAttribute("mesh", mesh_name.c_str());
+    geom->SetAttribute("density", F(density).c_str());
+    geom->SetAttribute("contype", 1);
+    geom->SetAttribute("conaffinity", 1);
+    geom->SetAttribute("condim", 4);
+    geom->SetAttribute("friction", fmt::format("{} 0.005 0.0001", F(object.friction)).c_str());
+    geom->SetAttribute("solref", "0.02 1");
+    geom->SetAttribute("solimp", "0.9 0.95 0.001");
+    geom->SetAttribute("margin", 0);
+    geom->SetAttribute("gap", 0);
+    geom->SetAttribute("group", 0);
+    geom->SetAttribute("rgba", "0.8 0.6 0.4 1");
+  }
+
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  return printer.CStr();
+}
+
+std::shared_ptr<const CompiledScene> CompileScene(const HandModel& hand, const SceneObject& object,
+                                                  const SceneOptions& options) {
+  auto scene = std::make_shared<CompiledScene>();
+  std::map<std::string, std::string> files;
+  scene->mjcf = ComposeSceneMjcf(hand, object, options, files);
+  scene->model =
+      CompileMjcf(scene->mjcf, files,
+                  fmt::format("scene of hand '{}' and object '{}'", hand.name, object.name));
+  const mjModel* m = scene->model.get();
+  SceneLayout& L = scene->layout;
+
+  L.hand_root_body = BodyId(m, hand.root_body);
+  const int root_joint = JointId(m, "gd_hand_root");
+  L.hand_root_qpos = m->jnt_qposadr[root_joint];
+  L.hand_root_dof = m->jnt_dofadr[root_joint];
+  if (options.mount == HandMount::kMocap)
+    L.hand_mocap = m->body_mocapid[BodyId(m, "gd_hand_mocap")];
+  for (const HandJoint& joint : hand.joints) {
+    const int j = JointId(m, joint.name);
+    L.hand_joint_qpos.push_back(m->jnt_qposadr[j]);
+    L.hand_joint_dof.push_back(m->jnt_dofadr[j]);
+    int actuator = -1;
+    for (int a = 0; a < m->nu; ++a)
+      if (m->actuator_trntype[a] == mjTRN_JOINT && m->actuator_trnid[2 * a] == j) actuator = a;
+    L.hand_actuator.push_back(actuator);
+  }
+  L.object_body = BodyId(m, "gd_object");
+  if (options.object_free) {
+    const int j = JointId(m, "gd_object_root");
+    L.object_qpos = m->jnt_qposadr[j];
+    L.object_dof = m->jnt_dofadr[j];
+  }
+  for (int g = 0; g < m->ngeom; ++g) {
+    int b = m->geom_bodyid[g];
+    if (b == L.object_body) {
+      L.object_geoms.push_back(g);
+      continue;
+    }
+    while (b > 0 && b != L.hand_root_body) b = m->body_parentid[b];
+    if (b == L.hand_root_body && (m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0))
+      L.hand_geoms.push_back(g);
+  }
+  for (const Fingertip& tip : hand.fingertips) L.fingertip_body.push_back(BodyId(m, tip.body));
+  return scene;
+}
+
+void SetHandState(const CompiledScene& scene, const HandState& state, mjData* d) {
+  const mjModel* m = scene.model.get();
+  const SceneLayout& L = scene.layout;
+  if (state.q.size() != L.hand_joint_qpos.size()) {
+    throw InputError(fmt::format("hand state has {} joint values, the hand has {} joints",
+                                 state.q.size(), L.hand_joint_qpos.size()));
+  }
+  const Eigen::Vector3d p = state.X_WR.translation();
+  const Eigen::Quaterniond quat(state.X_WR.linear());
+  const double pose[7] = {p.x(), p.y(), p.z(), quat.w(), quat.x(), quat.y(), quat.z()};
+  std::copy(pose, pose + 7, d->qpos + L.hand_root_qpos);
+  if (L.hand_mocap >= 0) {
+    std::copy(pose, pose + 3, d->mocap_pos + 3 * L.hand_mocap);
+    std::copy(pose + 3, pose + 7, d->mocap_quat + 4 * L.hand_mocap);
+  }
+  for (size_t i = 0; i < state.q.size(); ++i) {
+    d->qpos[L.hand_joint_qpos[i]] = state.q[i];
+    if (L.hand_actuator[i] >= 0) d->ctrl[L.hand_actuator[i]] = state.q[i];
+  }
+  if (L.object_qpos >= 0) {
+    const double identity[7] = {0, 0, 0, 1, 0, 0, 0};
+    std::copy(identity, identity + 7, d->qpos + L.object_qpos);
+  }
+  std::fill(d->qvel, d->qvel + m->nv, 0.0);
+  mj_kinematics(m, d);
+}
+
+}  // namespace gd::assets

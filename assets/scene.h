@@ -1,0 +1,95 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "assets/hand_model.h"
+#include "assets/mesh.h"
+
+namespace gd::assets {
+
+// A rigid object as MuJoCo sees it: convex pieces in the object frame O, in
+// metres (already scaled). MuJoCo collides with each piece's convex hull.
+struct SceneObject {
+  std::string name = "object";
+  std::vector<TriangleMesh> pieces;
+  double mass_kg = 0.1;   // spread over the pieces by volume
+  double friction = 1.0;  // sliding; torsional and rolling use MuJoCo's defaults
+};
+
+enum class HandMount {
+  kFree,   // a free joint at the root, moved by forces or by setting qpos
+  kMocap,  // a free joint welded to a mocap body, which the protocol moves
+};
+
+// Physics and composition settings; every field is echoed into the run config.
+struct SceneOptions {
+  double timestep = 0.002;           // s
+  Eigen::Vector3d gravity{0, 0, 0};  // m/s², in the world frame (= object frame at rest)
+  std::string integrator = "implicit";
+  std::string cone = "elliptic";
+  double impratio = 1.0;
+  int noslip_iterations = 0;
+  int solver_iterations = 100;
+  HandMount mount = HandMount::kMocap;
+  bool position_actuators = true;  // one position actuator per hand joint, gains from `control`
+  HandControl control;
+  bool object_free = true;  // a free joint on the object; fixed in the world otherwise
+  int njmax = 2000;         // constraint rows (2.2.2 sizes buffers up front)
+  int nconmax = 500;
+  int nstack = 500000;  // mjtNums (4 MB)
+};
+
+// Indices into the compiled scene, found once.
+struct SceneLayout {
+  int hand_root_body = -1;
+  int hand_root_qpos = -1;  // 7 numbers: position, then quaternion (w, x, y, z)
+  int hand_root_dof = -1;
+  int hand_mocap = -1;               // mocap index, or -1
+  std::vector<int> hand_joint_qpos;  // per HandModel::joints
+  std::vector<int> hand_joint_dof;
+  std::vector<int> hand_actuator;  // per HandModel::joints, -1 when unactuated
+  int object_body = -1;
+  int object_qpos = -1;  // -1 when the object is fixed
+  int object_dof = -1;
+  std::vector<int> object_geoms;
+  std::vector<int> hand_geoms;      // colliding hand geoms
+  std::vector<int> fingertip_body;  // per HandModel::fingertips
+};
+
+// A compiled (hand, object, options) model, shared read-only between threads.
+struct CompiledScene {
+  ModelPtr model;
+  SceneLayout layout;
+  std::string mjcf;  // the generated document, for debugging and provenance
+};
+
+// Generates the scene MJCF and the files it refers to.
+std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
+                             const SceneOptions& options,
+                             std::map<std::string, std::string>& files);
+
+// Composes and compiles. Throws gd::InputError when the hand, the object or
+// their combination does not compile.
+std::shared_ptr<const CompiledScene> CompileScene(const HandModel& hand, const SceneObject& object,
+                                                  const SceneOptions& options);
+
+// A hand configuration: the root pose in the world frame and joint values in
+// HandModel::joints order.
+struct HandState {
+  Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();
+  std::vector<double> q;
+};
+
+// Writes a hand state into qpos (and the mocap pose), object at the identity,
+// velocities zero, actuator targets = q; then runs forward kinematics (poses
+// of bodies and geoms only: call mj_forward before reading contacts). The rest
+// of `d` is left alone: mj_resetData first to start a simulation afresh.
+void SetHandState(const CompiledScene& scene, const HandState& state, mjData* d);
+
+// Volume of a closed triangle mesh (m³); positive when faces wind outward.
+double MeshVolume(const TriangleMesh& mesh);
+
+}  // namespace gd::assets

@@ -1,0 +1,1 @@
+gd_add_module(metrics DEPS gd_assets PRIVATE_DEPS fcl fmt::fmt)

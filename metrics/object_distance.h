@@ -1,0 +1,48 @@
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+#include <vector>
+
+#include "assets/mesh.h"
+
+namespace gd::metrics {
+
+// Signed distance to an object given as convex pieces (CoACD's decomposition,
+// or the mini suite's), measured against the pieces' triangles with FCL: the
+// distance outside, minus the penetration depth inside. Frame O, metres.
+//
+// Inside a piece the depth is exact for that piece (its nearest face plane);
+// inside several overlapping pieces it is the largest of their depths, a lower
+// bound of the depth below the union's surface.
+class ObjectDistance {
+ public:
+  explicit ObjectDistance(const std::vector<assets::TriangleMesh>& pieces_O);
+  ~ObjectDistance();
+  ObjectDistance(ObjectDistance&&) noexcept;
+  ObjectDistance& operator=(ObjectDistance&&) noexcept;
+
+  // > 0 outside (distance to the nearest triangle), < 0 inside (-depth).
+  double SignedDistance(const Eigen::Vector3d& p_O) const;
+
+  // Penetration depth of a point (0 outside).
+  double Depth(const Eigen::Vector3d& p_O) const;
+
+  // Signed distance of a MuJoCo geom's surface (sphere, capsule, box,
+  // cylinder, ellipsoid, mesh) at its pose in `d`: > 0 is the gap, < 0 the
+  // deepest penetration. X_OW maps world to object coordinates.
+  double GeomSignedDistance(const mjModel* m, const mjData* d, int geom,
+                            const Eigen::Isometry3d& X_OW) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Points on a geom's surface in the world frame, about `spacing` metres apart.
+std::vector<Eigen::Vector3d> SampleGeomSurface(const mjModel* m, const mjData* d, int geom,
+                                               double spacing);
+
+}  // namespace gd::metrics

@@ -1,0 +1,1 @@
+gd_add_module(render DEPS gd_assets PRIVATE_DEPS OpenGL::EGL embree fmt::fmt)

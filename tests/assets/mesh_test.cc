@@ -1,0 +1,135 @@
+#include "assets/mesh.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+
+#include "assets/error.h"
+#include "tests/support/test_support.h"
+
+namespace {
+
+using gd::assets::ReadMesh;
+using gd::assets::ReadMeshGroups;
+using gd::assets::TriangleMesh;
+
+constexpr char kTwoTetrahedra[] = R"(o convex_0
+v 0 0 0
+v 1 0 0
+v 0 1 0
+v 0 0 1
+f 1 3 2
+f 1 2 4
+f 1 4 3
+f 2 3 4
+o convex_1
+v 2 0 0
+v 3 0 0
+v 2 1 0
+v 2 0 1
+f 5 7 6
+f 5 6 8
+f 5 8 7
+f 6 7 8
+)";
+
+TEST(MeshTest, ObjGroupsStayApart) {
+  gd::testing::ScratchDir dir("mesh");
+  gd::testing::WriteFile(dir.path() / "two.obj", kTwoTetrahedra);
+  const std::vector<TriangleMesh> groups = ReadMeshGroups(dir.path() / "two.obj");
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].name, "convex_0");
+  EXPECT_EQ(groups[1].name, "convex_1");
+  for (const TriangleMesh& g : groups) {
+    EXPECT_EQ(g.num_vertices(), 4);  // shared corners, not one per face corner
+    EXPECT_EQ(g.num_faces(), 4);
+  }
+  EXPECT_DOUBLE_EQ(groups[1].Bounds().min().x(), 2.0);
+  EXPECT_DOUBLE_EQ(groups[0].Bounds().max().x(), 1.0);
+  const TriangleMesh merged = ReadMesh(dir.path() / "two.obj");
+  EXPECT_EQ(merged.num_vertices(), 8);
+  EXPECT_EQ(merged.num_faces(), 8);
+}
+
+TEST(MeshTest, WriteThenReadRoundTrips) {
+  gd::testing::ScratchDir dir("mesh");
+  gd::testing::WriteFile(dir.path() / "two.obj", kTwoTetrahedra);
+  const std::vector<TriangleMesh> groups = ReadMeshGroups(dir.path() / "two.obj");
+  gd::assets::WriteObjGroups(dir.path() / "copy.obj", groups);
+  const std::vector<TriangleMesh> again = ReadMeshGroups(dir.path() / "copy.obj");
+  ASSERT_EQ(again.size(), groups.size());
+  for (size_t i = 0; i < groups.size(); ++i) {
+    EXPECT_EQ(again[i].name, groups[i].name);
+    EXPECT_TRUE(again[i].vertices.isApprox(groups[i].vertices));
+    EXPECT_EQ(again[i].faces, groups[i].faces);
+  }
+}
+
+TEST(MeshTest, ReadsAsciiStlAndPly) {
+  gd::testing::ScratchDir dir("mesh");
+  gd::testing::WriteFile(dir.path() / "tri.stl", R"(solid t
+facet normal 0 0 1
+outer loop
+vertex 0 0 0
+vertex 0.5 0 0
+vertex 0 0.25 0
+endloop
+endfacet
+endsolid t
+)");
+  const TriangleMesh stl = ReadMesh(dir.path() / "tri.stl");
+  EXPECT_EQ(stl.num_faces(), 1);
+  EXPECT_DOUBLE_EQ(stl.Bounds().max().x(), 0.5);
+  EXPECT_DOUBLE_EQ(stl.Bounds().max().y(), 0.25);
+
+  gd::testing::WriteFile(dir.path() / "quad.ply", R"(ply
+format ascii 1.0
+element vertex 4
+property float x
+property float y
+property float z
+element face 1
+property list uchar int vertex_indices
+end_header
+0 0 0
+2 0 0
+2 3 0
+0 3 0
+4 0 1 2 3
+)");
+  const TriangleMesh ply = ReadMesh(dir.path() / "quad.ply");
+  EXPECT_EQ(ply.num_faces(), 2);  // the quad is triangulated
+  EXPECT_DOUBLE_EQ(ply.Bounds().max().y(), 3.0);
+}
+
+TEST(MeshTest, BadInputIsAnErrorNamingTheFile) {
+  gd::testing::ScratchDir dir("mesh");
+  gd::testing::WriteFile(dir.path() / "bad.obj", "o piece\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+  try {
+    ReadMeshGroups(dir.path() / "bad.obj");
+    FAIL() << "expected an error";
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.obj"), std::string::npos) << e.what();
+  }
+  gd::testing::WriteFile(dir.path() / "empty.obj", "# nothing\n");
+  EXPECT_THROW(ReadMeshGroups(dir.path() / "empty.obj"), gd::InputError);
+  gd::testing::WriteFile(dir.path() / "garbage.stl", std::string("\x01\x02garbage", 9));
+  EXPECT_THROW(ReadMeshGroups(dir.path() / "garbage.stl"), gd::InputError);
+  EXPECT_THROW(ReadMeshGroups(dir.path() / "missing.obj"), gd::InputError);
+}
+
+TEST(MeshTest, EncodeMshLayout) {
+  TriangleMesh mesh;
+  mesh.vertices.resize(3, 3);
+  mesh.vertices << 0, 1, 0, 0, 0, 1, 0, 0, 0;
+  mesh.faces.resize(3, 1);
+  mesh.faces << 0, 1, 2;
+  const std::string bytes = gd::assets::EncodeMsh(mesh);
+  ASSERT_EQ(bytes.size(), 16u + 9 * 4 + 3 * 4);
+  int32_t header[4];
+  std::memcpy(header, bytes.data(), 16);
+  EXPECT_EQ(header[0], 3);
+  EXPECT_EQ(header[3], 1);
+}
+
+}  // namespace

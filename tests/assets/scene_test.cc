@@ -1,0 +1,80 @@
+#include "assets/scene.h"
+
+#include <gtest/gtest.h>
+
+#include "assets/error.h"
+
+namespace {
+
+gd::assets::TriangleMesh Cube(double half) {
+  gd::assets::TriangleMesh mesh;
+  mesh.vertices.resize(3, 8);
+  for (int i = 0; i < 8; ++i)
+    mesh.vertices.col(i) << (i & 1 ? half : -half), (i & 2 ? half : -half), (i & 4 ? half : -half);
+  mesh.faces.resize(3, 12);
+  mesh.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
+      2, 3, 5, 7, 1, 5, 3, 7, 4, 6, 3, 7,            //
+      3, 1, 7, 6, 5, 4, 7, 6, 6, 2, 7, 5;
+  // Wind every face outward (counter-clockwise seen from outside).
+  const Eigen::Vector3d centre = mesh.vertices.rowwise().mean();
+  for (int f = 0; f < 12; ++f) {
+    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)),
+                          b = mesh.vertices.col(mesh.faces(1, f)),
+                          c = mesh.vertices.col(mesh.faces(2, f));
+    if ((b - a).cross(c - a).dot(a - centre) < 0) std::swap(mesh.faces(1, f), mesh.faces(2, f));
+  }
+  return mesh;
+}
+
+TEST(SceneTest, ComposesHandObjectAndMount) {
+  const gd::assets::HandModel hand = gd::assets::LoadHand("allegro");
+  gd::assets::SceneObject object;
+  object.pieces = {Cube(0.03), Cube(0.02)};
+  object.pieces[1].vertices.row(0).array() += 0.05;
+  object.mass_kg = 0.2;
+  const auto scene = gd::assets::CompileScene(hand, object, {});
+  const mjModel* m = scene->model.get();
+  EXPECT_EQ(scene->layout.object_geoms.size(), 2u);
+  EXPECT_NEAR(m->body_mass[scene->layout.object_body], 0.2, 1e-6);  // float32 vertices
+  EXPECT_EQ(scene->layout.hand_joint_qpos.size(), 16u);
+  EXPECT_GE(scene->layout.hand_mocap, 0);
+  for (int a : scene->layout.hand_actuator) EXPECT_GE(a, 0);
+  EXPECT_EQ(m->nu, 16);
+
+  // The root lands where the state says, and the fingertips follow the joints.
+  gd::assets::DataPtr d(mj_makeData(m));
+  gd::assets::HandState state;
+  state.X_WR.translation() << 0.1, -0.2, 0.3;
+  state.X_WR.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  state.q = hand.JointsFromNamed({}, "dexgraspnet");
+  gd::assets::SetHandState(*scene, state, d.get());
+  const int root = scene->layout.hand_root_body;
+  EXPECT_TRUE(Eigen::Vector3d(d->xpos[3 * root], d->xpos[3 * root + 1], d->xpos[3 * root + 2])
+                  .isApprox(state.X_WR.translation(), 1e-12));
+  const int tip = scene->layout.fingertip_body[1];
+  const Eigen::Vector3d open(d->xpos[3 * tip], d->xpos[3 * tip + 1], d->xpos[3 * tip + 2]);
+  state.q[hand.JointIndex("joint_2.0")] = 1.2;
+  gd::assets::SetHandState(*scene, state, d.get());
+  EXPECT_GT(
+      (Eigen::Vector3d(d->xpos[3 * tip], d->xpos[3 * tip + 1], d->xpos[3 * tip + 2]) - open).norm(),
+      0.01);
+
+  // The mocap weld holds the hand where it was put while it simulates.
+  mj_resetData(m, d.get());
+  gd::assets::SetHandState(*scene, state, d.get());
+  for (int i = 0; i < 500; ++i) mj_step(m, d.get());
+  EXPECT_LT((Eigen::Vector3d(d->xpos[3 * root], d->xpos[3 * root + 1], d->xpos[3 * root + 2]) -
+             state.X_WR.translation())
+                .norm(),
+            1e-3);
+}
+
+TEST(SceneTest, ObjectWithoutVolumeIsAnError) {
+  const gd::assets::HandModel hand = gd::assets::LoadHand("robotiq-2f85");
+  gd::assets::SceneObject object;
+  EXPECT_THROW(gd::assets::CompileScene(hand, object, {}), gd::InputError);
+}
+
+TEST(SceneTest, MeshVolumeOfACube) { EXPECT_NEAR(gd::assets::MeshVolume(Cube(0.5)), 1.0, 1e-12); }
+
+}  // namespace

@@ -1,0 +1,1 @@
+gd_add_test_suite(harness DEPS gd_benchmarks)
