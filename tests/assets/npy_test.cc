@@ -39,17 +39,7 @@ std::string Npy(std::string_view descr, bool fortran, std::string_view shape, st
   return out + header + std::string(data);
 }
 
-template <typename T>
-std::string Raw(const std::vector<T>& values, bool big_endian = false) {
-  std::string out;
-  for (T v : values) {
-    std::string bytes(sizeof(T), '\0');
-    std::memcpy(bytes.data(), &v, sizeof(T));
-    if (big_endian) std::reverse(bytes.begin(), bytes.end());
-    out += bytes;
-  }
-  return out;
-}
+using gd::testing::Raw;
 
 // A string literal with its NUL bytes.
 template <size_t N>

@@ -11,6 +11,7 @@
 
 #include "assets/error.h"
 #include "assets/py_value.h"
+#include "tests/support/test_support.h"
 
 namespace {
 
@@ -133,17 +134,7 @@ std::string Array(const std::vector<int>& shape, const std::string& dtype, bool 
          kTuple1 + Bin("b") + kTuple3 + kReduce + kMark + Int(1) + IntTuple(shape) + dtype +
          (fortran ? kTrue : kFalse) + data + kTupleOp + kBuild;
 }
-template <typename T>
-std::string Raw(const std::vector<T>& values, bool big_endian = false) {
-  std::string out;
-  for (T v : values) {
-    std::string bytes(sizeof(T), '\0');
-    std::memcpy(bytes.data(), &v, sizeof(T));
-    if (big_endian) std::reverse(bytes.begin(), bytes.end());
-    out += bytes;
-  }
-  return out;
-}
+using gd::testing::Raw;
 
 std::vector<std::string> ValidFixtures() {
   std::vector<std::string> fixtures;

@@ -3,27 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "assets/error.h"
+#include "tests/support/meshes.h"
 
 namespace {
 
 gd::assets::TriangleMesh Cube(double half) {
-  gd::assets::TriangleMesh mesh;
-  mesh.vertices.resize(3, 8);
-  for (int i = 0; i < 8; ++i)
-    mesh.vertices.col(i) << (i & 1 ? half : -half), (i & 2 ? half : -half), (i & 4 ? half : -half);
-  mesh.faces.resize(3, 12);
-  mesh.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-      2, 3, 5, 7, 1, 5, 3, 7, 4, 6, 3, 7,            //
-      3, 1, 7, 6, 5, 4, 7, 6, 6, 2, 7, 5;
-  // Wind every face outward (counter-clockwise seen from outside).
-  const Eigen::Vector3d centre = mesh.vertices.rowwise().mean();
-  for (int f = 0; f < 12; ++f) {
-    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)),
-                          b = mesh.vertices.col(mesh.faces(1, f)),
-                          c = mesh.vertices.col(mesh.faces(2, f));
-    if ((b - a).cross(c - a).dot(a - centre) < 0) std::swap(mesh.faces(1, f), mesh.faces(2, f));
-  }
-  return mesh;
+  return gd::testing::BoxMesh(Eigen::Vector3d::Constant(-half), Eigen::Vector3d::Constant(half));
 }
 
 TEST(SceneTest, ComposesHandObjectAndMount) {

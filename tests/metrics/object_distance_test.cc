@@ -3,36 +3,14 @@
 #include <gtest/gtest.h>
 
 #include "assets/mujoco_util.h"
+#include "tests/support/meshes.h"
 
 namespace {
 
-using gd::assets::TriangleMesh;
-
-// An axis-aligned box [lo, hi] as 12 outward-wound triangles.
-TriangleMesh Box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
-  TriangleMesh mesh;
-  mesh.vertices.resize(3, 8);
-  for (int i = 0; i < 8; ++i) {
-    mesh.vertices.col(i) << (i & 1 ? hi.x() : lo.x()), (i & 2 ? hi.y() : lo.y()),
-        (i & 4 ? hi.z() : lo.z());
-  }
-  mesh.faces.resize(3, 12);
-  mesh.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-      2, 3, 5, 7, 1, 5, 3, 7, 4, 6, 3, 7,            //
-      3, 1, 7, 6, 5, 4, 7, 6, 6, 2, 7, 5;
-  // Wind every face outward (counter-clockwise seen from outside).
-  const Eigen::Vector3d centre = mesh.vertices.rowwise().mean();
-  for (int f = 0; f < 12; ++f) {
-    const Eigen::Vector3d a = mesh.vertices.col(mesh.faces(0, f)),
-                          b = mesh.vertices.col(mesh.faces(1, f)),
-                          c = mesh.vertices.col(mesh.faces(2, f));
-    if ((b - a).cross(c - a).dot(a - centre) < 0) std::swap(mesh.faces(1, f), mesh.faces(2, f));
-  }
-  return mesh;
-}
+using gd::testing::BoxMesh;
 
 TEST(ObjectDistanceTest, PointsAroundAUnitCube) {
-  const gd::metrics::ObjectDistance distance({Box({0, 0, 0}, {1, 1, 1})});
+  const gd::metrics::ObjectDistance distance({BoxMesh({0, 0, 0}, {1, 1, 1})});
   EXPECT_NEAR(distance.SignedDistance({0.5, 0.5, 0.5}), -0.5, 1e-9);
   EXPECT_NEAR(distance.SignedDistance({0.5, 0.5, 0.9}), -0.1, 1e-9);
   EXPECT_NEAR(distance.SignedDistance({0.5, 0.5, 1.25}), 0.25, 1e-6);
@@ -42,7 +20,7 @@ TEST(ObjectDistanceTest, PointsAroundAUnitCube) {
 
 TEST(ObjectDistanceTest, OverlappingPiecesTakeTheDeeperDepth) {
   const gd::metrics::ObjectDistance distance(
-      {Box({0, 0, 0}, {1, 1, 1}), Box({0.5, 0, 0}, {2, 1, 1})});
+      {BoxMesh({0, 0, 0}, {1, 1, 1}), BoxMesh({0.5, 0, 0}, {2, 1, 1})});
   // 0.1 deep in the first piece, 0.4 deep in the second.
   EXPECT_NEAR(distance.Depth({0.9, 0.5, 0.4}), 0.4, 1e-9);
   EXPECT_NEAR(distance.SignedDistance({2.5, 0.5, 0.5}), 0.5, 1e-6);
@@ -60,7 +38,7 @@ TEST(ObjectDistanceTest, GeomDistancesMatchGeometry) {
   gd::assets::ModelPtr m = gd::assets::CompileMjcf(xml, {}, "inline");
   gd::assets::DataPtr d(mj_makeData(m.get()));
   mj_kinematics(m.get(), d.get());
-  const gd::metrics::ObjectDistance distance({Box({0, 0, 0}, {1, 1, 1})});
+  const gd::metrics::ObjectDistance distance({BoxMesh({0, 0, 0}, {1, 1, 1})});
   const Eigen::Isometry3d X_OW = Eigen::Isometry3d::Identity();
   EXPECT_NEAR(distance.GeomSignedDistance(m.get(), d.get(), 0, X_OW), 0.5, 1e-6);
   // The sphere's deepest surface point is 0.3 below the top face (0.1 + 0.2).

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace gd::testing {
 
@@ -22,6 +25,20 @@ class ScratchDir {
  private:
   std::filesystem::path path_;
 };
+
+// The bytes of `values` as stored in memory, byte-swapped when `big_endian`
+// (for building binary fixtures such as .npy payloads).
+template <typename T>
+std::string Raw(const std::vector<T>& values, bool big_endian = false) {
+  std::string out;
+  for (T v : values) {
+    std::string bytes(sizeof(T), '\0');
+    std::memcpy(bytes.data(), &v, sizeof(T));
+    if (big_endian) std::reverse(bytes.begin(), bytes.end());
+    out += bytes;
+  }
+  return out;
+}
 
 void WriteFile(const std::filesystem::path& path, const std::string& bytes);
 std::string ReadFile(const std::filesystem::path& path);
