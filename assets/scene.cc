@@ -72,7 +72,7 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
   option->SetAttribute("impratio", F(options.impratio).c_str());
   option->SetAttribute("noslip_iterations", options.noslip_iterations);
   option->SetAttribute("iterations", options.solver_iterations);
-  // 2.2.2 sizes its buffers up front; the defaults are too small for a hand in contact.
+  // The defaults (njmax 500, nconmax 100) are too small for a hand in contact.
   XMLElement* size = FindOrAdd(doc, mujoco, "size");
   size->SetAttribute("njmax", options.njmax);
   size->SetAttribute("nconmax", options.nconmax);

@@ -37,8 +37,10 @@ struct SceneOptions {
   bool position_actuators = true;  // one position actuator per hand joint, gains from `control`
   HandControl control;
   bool object_free = true;  // a free joint on the object; fixed in the world otherwise
-  int njmax = 2000;         // constraint rows (2.2.2 sizes buffers up front)
-  int nconmax = 500;
+  // 2.2.2 sizes its buffers up front, some quadratic in njmax (2000 rows make
+  // every mjData cost 0.1 s); a full buffer raises mjWARN_CNSTRFULL/CONTACTFULL.
+  int njmax = 600;      // constraint rows
+  int nconmax = 200;    // contacts
   int nstack = 500000;  // mjtNums (4 MB)
 };
 
