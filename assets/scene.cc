@@ -161,8 +161,10 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
     geom->SetAttribute("conaffinity", 1);
     geom->SetAttribute("condim", 4);
     geom->SetAttribute("friction", fmt::format("{} 0.005 0.0001", F(object.friction)).c_str());
-    geom->SetAttribute("solref", "0.02 1");
-    geom->SetAttribute("solimp", "0.9 0.95 0.001");
+    geom->SetAttribute("solref", fmt::format("{} 1", F(object.solref_timeconst)).c_str());
+    geom->SetAttribute("solimp", fmt::format("{} {} 0.001", F(object.solimp_dmin),
+                                             F(std::max(object.solimp_dmin, 0.95)))
+                                     .c_str());
     geom->SetAttribute("margin", 0);
     geom->SetAttribute("gap", 0);
     geom->SetAttribute("group", 0);

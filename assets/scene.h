@@ -15,8 +15,10 @@ namespace gd::assets {
 struct SceneObject {
   std::string name = "object";
   std::vector<TriangleMesh> pieces;
-  double mass_kg = 0.1;   // spread over the pieces by volume
-  double friction = 1.0;  // sliding; torsional and rolling use MuJoCo's defaults
+  double mass_kg = 0.1;            // spread over the pieces by volume
+  double friction = 1.0;           // sliding; torsional 0.005, rolling 0.0001
+  double solref_timeconst = 0.02;  // s, MuJoCo solref[0] (damping ratio 1)
+  double solimp_dmin = 0.9;        // MuJoCo solimp[0] (dmax 0.95, width 1 mm)
 };
 
 enum class HandMount {

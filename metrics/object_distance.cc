@@ -127,9 +127,10 @@ double ObjectDistance::SignedDistance(const Eigen::Vector3d& p) const {
   return std::max(result.min_distance, 0.0);
 }
 
-double ObjectDistance::GeomSignedDistance(const mjModel* m, const mjData* d, int g,
-                                          const Eigen::Isometry3d& X_OW) const {
-  const Eigen::Isometry3d X_OG = X_OW * GeomPose(d, g);
+namespace {
+
+// The geom's shape in its own frame, for FCL; null for planes and height fields.
+std::shared_ptr<fcl::CollisionGeometryd> FclShape(const mjModel* m, int g) {
   const double* s = m->geom_size + 3 * g;
   std::shared_ptr<fcl::CollisionGeometryd> shape;
   switch (m->geom_type[g]) {
@@ -164,8 +165,35 @@ double ObjectDistance::GeomSignedDistance(const mjModel* m, const mjData* d, int
       break;
     }
     default:
-      return std::numeric_limits<double>::infinity();  // planes, height fields: not hand geometry
+      break;
   }
+  return shape;
+}
+
+}  // namespace
+
+ObjectDistance::Gap ObjectDistance::GeomGap(const mjModel* m, const mjData* d, int g,
+                                            const Eigen::Isometry3d& X_OW) const {
+  const Eigen::Isometry3d X_OG = X_OW * GeomPose(d, g);
+  const std::shared_ptr<fcl::CollisionGeometryd> shape = FclShape(m, g);
+  if (!shape) return {std::numeric_limits<double>::infinity(), {}, {}};
+  fcl::Transform3d X = fcl::Transform3d::Identity();
+  X.linear() = X_OG.linear();
+  X.translation() = X_OG.translation();
+  fcl::CollisionObjectd probe(shape, X);
+  fcl::DistanceRequestd request(true);
+  fcl::DistanceResultd result;
+  fcl::distance(&impl_->object, &probe, request, result);
+  Gap gap{result.min_distance, result.nearest_points[1], result.nearest_points[0]};
+  if (gap.distance > 0 && Depth(X_OG.translation()) > 0) gap.distance = 0;  // wholly inside
+  return gap;
+}
+
+double ObjectDistance::GeomSignedDistance(const mjModel* m, const mjData* d, int g,
+                                          const Eigen::Isometry3d& X_OW) const {
+  const Eigen::Isometry3d X_OG = X_OW * GeomPose(d, g);
+  const std::shared_ptr<fcl::CollisionGeometryd> shape = FclShape(m, g);
+  if (!shape) return std::numeric_limits<double>::infinity();
   fcl::Transform3d X = fcl::Transform3d::Identity();
   X.linear() = X_OG.linear();
   X.translation() = X_OG.translation();
@@ -181,6 +209,23 @@ double ObjectDistance::GeomSignedDistance(const mjModel* m, const mjData* d, int
   for (const Eigen::Vector3d& p_W : SampleGeomSurface(m, d, g, 0.002))
     depth = std::max(depth, Depth(X_OW * p_W));
   return -depth;
+}
+
+double GeomPairDistance(const mjModel* m, const mjData* d, int g1, int g2) {
+  const std::shared_ptr<fcl::CollisionGeometryd> a = FclShape(m, g1), b = FclShape(m, g2);
+  if (!a || !b) return std::numeric_limits<double>::infinity();
+  auto transform = [&](int g) {
+    const Eigen::Isometry3d X = GeomPose(d, g);
+    fcl::Transform3d T = fcl::Transform3d::Identity();
+    T.linear() = X.linear();
+    T.translation() = X.translation();
+    return T;
+  };
+  fcl::CollisionObjectd oa(a, transform(g1)), ob(b, transform(g2));
+  fcl::DistanceRequestd request;
+  fcl::DistanceResultd result;
+  fcl::distance(&oa, &ob, request, result);
+  return result.min_distance;
 }
 
 std::vector<Eigen::Vector3d> SampleGeomSurface(const mjModel* m, const mjData* d, int g,

@@ -36,10 +36,21 @@ class ObjectDistance {
   double GeomSignedDistance(const mjModel* m, const mjData* d, int geom,
                             const Eigen::Isometry3d& X_OW) const;
 
+  // For a geom clear of the object: the gap and the nearest points, in O.
+  struct Gap {
+    double distance = 0;  // m, <= 0 when the geom touches or penetrates (points then undefined)
+    Eigen::Vector3d p_geom = Eigen::Vector3d::Zero(), p_object = Eigen::Vector3d::Zero();
+  };
+  Gap GeomGap(const mjModel* m, const mjData* d, int geom, const Eigen::Isometry3d& X_OW) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The distance (m) between two geoms at their poses in `d` (<= 0 when they
+// touch or overlap), with FCL; +inf for geom types FCL does not take.
+double GeomPairDistance(const mjModel* m, const mjData* d, int geom1, int geom2);
 
 // Points on a geom's surface in the world frame, about `spacing` metres apart.
 std::vector<Eigen::Vector3d> SampleGeomSurface(const mjModel* m, const mjData* d, int geom,

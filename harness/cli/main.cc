@@ -9,11 +9,40 @@
 #include "assets/error.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "harness/inspect.h"
+#include "harness/runner.h"
+#include "harness/suite.h"
+#include "results/error.h"
+#include "results/run_dir.h"
+#include "results/tables.h"
 
 namespace {
 
 constexpr int kExitFailedRun = 1;
 constexpr int kExitBadInput = 2;
+
+namespace fs = std::filesystem;
+
+void ParseShard(const std::string& text, gd::harness::RunOptions& options) {
+  const size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    options.shard_index = std::stoi(text.substr(0, slash));
+    options.shard_count = std::stoi(text.substr(slash + 1));
+  } catch (const std::exception&) {
+    throw gd::InputError(fmt::format("--shard: expected I/N (e.g. 0/4), found '{}'", text));
+  }
+}
+
+int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options) {
+  const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
+  std::cout << gd::results::FormatTable(report.summary, gd::results::TableFormat::kMarkdown);
+  std::cerr << fmt::format(
+      "gdbench: {} trials in the suite, {} in this shard, {} already done, {} run ({} errors) in "
+      "{:.1f} s; results in {}\n",
+      report.trials_in_suite, report.trials_in_shard, report.already_done, report.ran,
+      report.errors, report.seconds, options.out.string());
+  return 0;
+}
 
 }  // namespace
 
@@ -23,21 +52,79 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "gdbench 0.1.0");
 
+  // Options shared by run and eval.
+  gd::harness::RunOptions run_options;
+  std::string shard = "0/1";
+  auto add_run_options = [&](CLI::App* command) {
+    command->add_option("--out", run_options.out, "Output folder; re-running into it resumes")
+        ->required();
+    command->add_option("--threads", run_options.threads, "Worker threads (one mjData each)")
+        ->check(CLI::PositiveNumber);
+    command->add_option("--shard", shard,
+                        "Run the deterministic slice I of N (I/N), merge with `gdbench merge`");
+    command->add_flag("!--no-progress", run_options.progress, "No progress lines on stderr");
+  };
+
+  CLI::App* run = app.add_subcommand(
+      "run", "Run a suite (YAML); key=value overrides any config key by dotted path");
+  std::string suite_path;
+  std::vector<std::string> overrides;
+  run->add_option("SUITE", suite_path, "Suite file, e.g. benchmarks/mini.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  run->add_option("OVERRIDES", overrides,
+                  "key.path=value, e.g. protocol.test_time=1 hands.0.kp=10");
+  add_run_options(run);
+
+  CLI::App* eval = app.add_subcommand("eval", "Evaluate stored grasps: a dataset's own grasps");
+  std::string benchmark = "dexgraspnet", root, hand, protocol = "dexgraspnet", split;
+  int grasps_per_object = 0;
+  eval->add_option("--benchmark", benchmark, "Benchmark reader")
+      ->check(CLI::IsMember({"dexgraspnet"}));
+  eval->add_option("--root", root,
+                   "The benchmark's folder (DexGraspNet: with meshdata/ and dataset/)")
+      ->required();
+  eval->add_option("--hand", hand,
+                   "A built-in hand (allegro, shadow, robotiq-2f85) or a URDF/MJCF file")
+      ->required();
+  eval->add_option("--protocol", protocol, "Success protocol preset (dexgraspnet, dexgraspbench)");
+  eval->add_option("--split", split,
+                   "Split label for the tables (default: the root's folder name)");
+  eval->add_option("--grasps-per-object", grasps_per_object,
+                   "Evaluate an evenly spaced subset of each object's grasps");
+  std::string asset_root;
+  eval->add_option("--asset-root", asset_root,
+                   "Resolve the hand MJCF's mesh files here instead of its meshdir");
+  eval->add_option("OVERRIDES", overrides, "key.path=value overrides, as for run");
+  add_run_options(eval);
+
+  CLI::App* report = app.add_subcommand("report", "Print a run's tables");
+  std::string report_dir, format = "md";
+  std::vector<std::string> group_by;
+  report->add_option("DIR", report_dir, "A run folder")->required()->check(CLI::ExistingDirectory);
+  report->add_option("--format", format, "md, tex, csv or json")
+      ->check(CLI::IsMember({"md", "tex", "csv", "json"}));
+  report->add_option("--group-by", group_by,
+                     "Row keys (default: benchmark split hand method variant demos)");
+
+  CLI::App* merge = app.add_subcommand("merge", "Merge shard outputs into one run");
+  std::vector<std::string> merge_dirs;
+  std::string merge_out;
+  merge->add_option("DIR", merge_dirs, "Shard folders")->required()->expected(1, -1);
+  merge->add_option("--out", merge_out, "Merged run folder (must not hold a run yet)")->required();
+
   CLI::App* assets =
       app.add_subcommand("assets", "Read and check benchmark assets and hand models");
   assets->require_subcommand(1);
-
   CLI::App* inspect = assets->add_subcommand(
       "inspect",
       "Print what the readers make of a DexGraspNet tree, a mesh, a grasp file, or a hand");
   std::string inspect_path, inspect_hand;
+  std::vector<std::string> search_paths;
   inspect->add_option("PATH", inspect_path,
                       "DexGraspNet-layout folder, mesh file (.obj/.stl/.ply) or .npy file");
   inspect->add_option("--hand", inspect_hand,
                       "A built-in hand (allegro, shadow, robotiq-2f85) or a URDF/MJCF file");
-  gd::assets::HandLoadOptions hand_options;
-  std::vector<std::string> search_paths;
-  std::string asset_root;
   inspect->add_option("--search-path", search_paths,
                       "Folder to resolve package:// and relative mesh paths in (repeatable)");
   inspect->add_option("--asset-root", asset_root,
@@ -46,7 +133,6 @@ int main(int argc, char** argv) {
     if (inspect_path.empty() && inspect_hand.empty())
       throw CLI::ValidationError("give PATH, --hand, or both");
   });
-
   CLI::App* make_mini = assets->add_subcommand(
       "make-mini",
       "Write the embedded mini suite's objects (DexGraspNet layout, with part labels)");
@@ -67,16 +153,54 @@ int main(int argc, char** argv) {
   }
 
   try {
+    ParseShard(shard, run_options);
+    if (run->parsed()) {
+      return Run(gd::harness::LoadSuite(suite_path, overrides), run_options);
+    }
+    if (eval->parsed()) {
+      // The same machinery as `run`, on a suite made from the flags.
+      const fs::path root_path = fs::absolute(root);
+      std::string yaml = fmt::format(
+          "suite: eval-{}\nbenchmarks:\n  - {{name: {}, root: \"{}\", split: \"{}\", "
+          "grasps_per_object: {}}}\n"
+          "hands:\n  - {{source: \"{}\"{}}}\nmethods: [dataset]\nprotocol: {}\n",
+          benchmark, benchmark, root_path.string(),
+          split.empty() ? root_path.filename().string() : split, grasps_per_object,
+          fs::path(hand).has_parent_path() ? fs::absolute(hand).string() : hand,
+          asset_root.empty()
+              ? ""
+              : fmt::format(", asset_root: \"{}\"", fs::absolute(asset_root).string()),
+          protocol);
+      return Run(gd::harness::ParseSuite(yaml, "gdbench eval", fs::current_path(), overrides),
+                 run_options);
+    }
+    if (report->parsed()) {
+      const auto summary = group_by.empty() ? gd::results::SummarizeRun(report_dir)
+                                            : gd::results::SummarizeRun(report_dir, group_by);
+      std::cout << gd::results::FormatTable(summary, gd::results::ParseTableFormat(format));
+      return 0;
+    }
+    if (merge->parsed()) {
+      std::vector<fs::path> dirs(merge_dirs.begin(), merge_dirs.end());
+      gd::results::MergeRuns(dirs, merge_out);
+      std::cout << gd::results::FormatTable(gd::results::SummarizeRun(merge_out),
+                                            gd::results::TableFormat::kMarkdown);
+      return 0;
+    }
     if (inspect->parsed()) {
-      if (!inspect_path.empty()) std::cout << gd::harness::InspectAssets(inspect_path);
+      gd::assets::HandLoadOptions hand_options;
       hand_options.search_paths.assign(search_paths.begin(), search_paths.end());
       hand_options.asset_root = asset_root;
+      if (!inspect_path.empty()) std::cout << gd::harness::InspectAssets(inspect_path);
       if (!inspect_hand.empty()) std::cout << gd::harness::InspectHand(inspect_hand, hand_options);
     } else if (make_mini->parsed()) {
       gd::benchmarks::WriteMiniSuite(mini_dir);
       std::cerr << fmt::format("wrote the mini suite to {}\n", mini_dir);
     }
   } catch (const gd::InputError& e) {
+    std::cerr << "gdbench: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const gd::results::ResultsError& e) {
     std::cerr << "gdbench: error: " << e.what() << "\n";
     return kExitBadInput;
   } catch (const std::exception& e) {

@@ -1,0 +1,123 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+#include "assets/hand_model.h"
+#include "assets/mesh.h"
+
+namespace gd::harness {
+
+// The method name under which results of this planner are stored.
+inline constexpr char kHeuristicGraspMethod[] = "heuristic-palm-facing";
+
+// What the planner grasps: an object as convex pieces with a part label each
+// (the mini suite's objects, or DexGraspNet's with parts.json) and the part a
+// task names. Frame O: the object frame, z up as the object rests on a table;
+// metres.
+struct GraspTarget {
+  std::vector<assets::TriangleMesh> pieces_O;
+  std::vector<std::string> piece_labels;  // one per piece
+  std::string part;                       // the task part, one of piece_labels
+};
+
+struct HeuristicGraspOptions {
+  // Approach directions tried around the part's longest axis (plus straight
+  // down when that axis is vertical).
+  int num_directions = 12;
+  // Dexterous hands: the palm is also tried moved back against the finger
+  // direction (-x_G) by these fractions of the open fingers' reach, so that a
+  // thin part can lie under the finger bases instead of the palm centre.
+  std::vector<double> finger_shifts = {0.0, 0.2, 0.4};
+  // The object rests on a table at its lowest point: no hand geom may go
+  // below it, and no approach may rise (a·z > 0).
+  bool table = true;
+  double pregrasp_distance = 0.05;  // m, back along the approach from the grasp
+  double approach_gap = 0.001;      // m left between the open hand and what it first meets
+  // Each pose is also closed from further back along -a by these (m), for
+  // fingers that need room to close (a jaw's pads sweep toward the palm
+  // normal as they close, into the table when the pinch point sits low).
+  std::vector<double> retreats = {0.0, 0.01, 0.02};
+  double closing_step = 0.1;        // rad (m for slides), first step of each closing joint
+  double min_closing_step = 0.002;  // rad; a joint stops when its step falls below this
+  double max_penetration = 0.0005;  // m a link may sink into the object while closing
+  double touch_distance = 0.002;    // m: a fingertip this near the object is in contact
+  // m: a fingertip this near a part other than the task's counts against a pose.
+  double other_part_clearance = 0.005;
+};
+
+enum class HeuristicGraspStatus {
+  kOk,           // at least two fingertips (a jaw: both pads) touch the task part
+  kFewContacts,  // the best attempt touches the part with fewer fingertips
+  kNoApproach,   // every approach starts in collision (the table): the result is a guess
+};
+
+const char* ToString(HeuristicGraspStatus status);
+
+struct HeuristicGraspResult {
+  HeuristicGraspStatus status = HeuristicGraspStatus::kNoApproach;
+  std::string reason;  // why the status is not kOk; empty otherwise
+  std::string part;
+
+  // The grasp: the hand's root pose in the object frame and joint values in
+  // HandModel::joints order (rad, or m for slides; coupled joints included).
+  Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
+  std::vector<double> q;
+  // The pre-grasp: the same orientation, backed off along -approach_O by
+  // pregrasp_distance, fingers open. Moving straight from it to X_OR with the
+  // fingers open meets nothing (the approach search swept that path).
+  Eigen::Isometry3d X_OR_pregrasp = Eigen::Isometry3d::Identity();
+  std::vector<double> q_pregrasp;
+  Eigen::Vector3d approach_O = Eigen::Vector3d::Zero();  // unit, from the hand toward the object
+
+  // Diagnostics, measured with exact signed distances (metrics::ObjectDistance).
+  double palm_standoff =
+      0;  // m: the root body's geoms to the task part (≈ approach_gap when they touch)
+  std::vector<double> fingertip_distance;  // m, per HandModel::fingertips; < 0 inside
+  std::vector<bool> fingertip_contact;     // distance <= touch_distance
+  std::vector<bool> fingertip_on_part;     // in contact, and nearer the task part than any other
+  int num_fingertips_in_contact = 0;
+  int num_fingertips_on_part = 0;
+  double max_penetration = 0;  // m, deepest hand geom inside the object (0 when none)
+  int num_candidates = 0;      // approaches evaluated (after rejecting rising ones)
+  int chosen_candidate = -1;
+};
+
+// A grasp for `hand` on `target.part`, deterministic (the same inputs give
+// bit-identical results).
+//
+// 1. The part's points (vertices and face centroids of its pieces), their
+//    centroid c and principal axes e1 (longest) to e3. Candidate approaches a
+//    (unit, pointing from the hand toward the object) are num_directions
+//    directions perpendicular to e1, starting straight down when e1 is
+//    horizontal and from the object's outside toward the part when e1 is
+//    vertical (then straight down is added); rising ones are dropped when
+//    `table` is on.
+// 2. For each a, the wrap axis w is e1 (e2 if a is nearly along e1) made
+//    perpendicular to a. The grasp frame G gets +z = a; dexterous hands put
+//    the fingers (+x) across w, both ways round (thumb on either side), so they
+//    curl around the part's cross-section; a jaw closes (+y) across w, centred
+//    on the part's extent along y. G's origin starts on c (dexterous: moved by
+//    each finger_shift) far back along -a, and the open hand advances along a
+//    (conservative advancement on MuJoCo contact distances) until any of its
+//    geoms comes within approach_gap of the object or the table; a jaw stops
+//    earlier when its pinch point reaches c.
+// 3. Closing, as GraspIt's auto-grasp: each independent joint whose finite-
+//    difference fingertip motion at the open pose points mostly toward the
+//    object (dexterous: +z_G; jaw: toward the pinch point) steps toward that
+//    motion; a step that makes a link it moves sink deeper than max_penetration
+//    is undone and halved, and the joint stops below min_closing_step or at its
+//    limit. Joint equalities (a jaw's coupled linkage, URDF mimics) are solved
+//    through their polynomial, so coupled joints follow their driver.
+// 4. The candidate with the most fingertips touching the task part wins; ties
+//    go to fewer fingertips on other parts, a palm on the part, the thinner
+//    cross-section, then candidate order.
+//
+// The open configuration is every joint at the end of its range nearest 0.
+// Throws gd::InputError when the labels do not match the pieces or no piece
+// carries `target.part`.
+HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const GraspTarget& target,
+                                        const HeuristicGraspOptions& options = {});
+
+}  // namespace gd::harness

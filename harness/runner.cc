@@ -1,0 +1,456 @@
+#include "harness/runner.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+#include "assets/dexgraspnet.h"
+#include "assets/error.h"
+#include "benchmarks/mini/mini_suite.h"
+#include "harness/heuristic_grasp.h"
+#include "harness/progress.h"
+#include "metrics/success_protocol.h"
+#include "results/run_dir.h"
+#include "results/run_store.h"
+
+#ifndef GD_GIT_COMMIT
+#define GD_GIT_COMMIT "unknown"
+#endif
+
+namespace gd::harness {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// An object as the trials see it, at unit scale (DexGraspNet: normalised; mini: metres).
+struct ObjectEntry {
+  std::vector<assets::TriangleMesh> pieces;
+  std::vector<std::string> piece_labels;
+  std::vector<benchmarks::MiniTask> tasks;
+  double mass_kg = 0;  // > 0: the asset's own mass, used instead of the protocol's density
+  std::vector<assets::GraspRecord> grasps;
+  std::string input_hash;
+};
+
+struct SceneEntry {
+  std::shared_ptr<const assets::CompiledScene> scene;
+  std::shared_ptr<const metrics::ObjectDistance> distance;
+};
+
+std::string FileHash(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return StableHash(ss.str());
+}
+
+// A value computed once and shared; a failure is remembered and rethrown as
+// the same message, so a broken input fails each of its trials with its reason.
+template <typename T>
+class OnceCache {
+ public:
+  template <typename F>
+  const T& Get(const std::string& key, F&& make) {
+    std::unique_lock lock(mutex_);
+    auto it = entries_.find(key);
+    if (it == entries_.end()) {
+      Entry entry;
+      lock.unlock();
+      try {
+        entry.value = std::make_shared<T>(make());
+      } catch (const std::exception& e) {
+        entry.error = e.what();
+      }
+      lock.lock();
+      it = entries_.emplace(key, std::move(entry)).first;
+    }
+    if (!it->second.error.empty()) throw InputError(it->second.error);
+    return *it->second.value;
+  }
+  template <typename F>
+  void ForEach(F&& f) {
+    std::lock_guard lock(mutex_);
+    for (const auto& [key, entry] : entries_)
+      if (entry.value) f(key, *entry.value);
+  }
+
+ private:
+  struct Entry {
+    std::shared_ptr<T> value;
+    std::string error;
+  };
+  std::mutex mutex_;
+  std::map<std::string, Entry> entries_;
+};
+
+class TrialContext {
+ public:
+  explicit TrialContext(const Suite& suite) : suite_(suite) {}
+
+  const assets::HandModel& Hand(int index) {
+    return hands_.Get(std::to_string(index), [&] {
+      const HandSpec& spec = suite_.hands[index];
+      assets::HandModel hand = assets::LoadHand(spec.source, spec.load);
+      if (spec.kp >= 0) hand.control.kp = spec.kp;
+      if (spec.kv >= 0) hand.control.kv = spec.kv;
+      if (spec.force_limit >= 0) hand.control.force_limit = spec.force_limit;
+      return hand;
+    });
+  }
+
+  const ObjectEntry& Object(int benchmark, const std::string& code) {
+    return objects_.Get(fmt::format("{}|{}", benchmark, code), [&] {
+      const BenchmarkSpec& spec = suite_.benchmarks[benchmark];
+      ObjectEntry entry;
+      if (spec.name == "mini") {
+        for (const benchmarks::MiniObject& o : MiniObjects()) {
+          if (o.code != code) continue;
+          entry.pieces = o.pieces;
+          entry.piece_labels = o.piece_labels;
+          entry.tasks = o.tasks;
+          entry.mass_kg = o.mass_kg;
+        }
+        if (entry.pieces.empty()) throw InputError(fmt::format("mini suite: no object '{}'", code));
+        return entry;
+      }
+      const assets::DexGraspNetDataset dataset(spec.root);
+      const assets::DexGraspNetObject object = dataset.LoadObject(code);
+      entry.pieces = object.pieces;
+      entry.piece_labels = object.piece_labels;
+      entry.input_hash = FileHash(object.mesh_path);
+      if (dataset.HasGrasps(code)) {
+        entry.grasps = dataset.LoadGrasps(code);
+        entry.input_hash += "+" + FileHash(dataset.GraspFile(code));
+      }
+      return entry;
+    });
+  }
+
+  SceneEntry Scene(int hand, int benchmark, const std::string& code, double scale) {
+    return scenes_.Get(fmt::format("{}|{}|{}|{:.17g}", hand, benchmark, code, scale), [&] {
+      const ObjectEntry& object = Object(benchmark, code);
+      assets::SceneObject scene_object;
+      scene_object.name = code;
+      scene_object.pieces = object.pieces;
+      for (assets::TriangleMesh& piece : scene_object.pieces) piece.vertices *= scale;
+      metrics::ApplyToObject(suite_.protocol, scene_object);
+      if (object.mass_kg > 0) scene_object.mass_kg = object.mass_kg;
+      const assets::HandModel& h = Hand(hand);
+      return SceneEntry{assets::CompileScene(h, scene_object,
+                                             metrics::SceneOptionsFor(suite_.protocol, h.control)),
+                        std::make_shared<const metrics::ObjectDistance>(scene_object.pieces)};
+    });
+  }
+
+  const std::vector<benchmarks::MiniObject>& MiniObjects() {
+    std::call_once(mini_once_, [&] { mini_ = benchmarks::BuildMiniObjects(); });
+    return mini_;
+  }
+
+  std::map<std::string, std::string> InputHashes() {
+    std::map<std::string, std::string> hashes;
+    objects_.ForEach([&](const std::string& key, const ObjectEntry& e) {
+      if (!e.input_hash.empty()) hashes[key] = e.input_hash;
+    });
+    return hashes;
+  }
+
+ private:
+  const Suite& suite_;
+  OnceCache<assets::HandModel> hands_;
+  OnceCache<ObjectEntry> objects_;
+  OnceCache<SceneEntry> scenes_;
+  std::once_flag mini_once_;
+  std::vector<benchmarks::MiniObject> mini_;
+};
+
+// Scratch mjData per compiled scene, owned by one worker thread.
+using DataPool = std::map<const assets::CompiledScene*, assets::DataPtr>;
+
+results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialContext& context,
+                              DataPool& pool) {
+  const Clock::time_point start = Clock::now();
+  const BenchmarkSpec& benchmark = suite.benchmarks[trial.benchmark];
+  const MethodSpec& method = suite.methods[trial.method];
+  results::TrialRecord record;
+  record.trial_id = trial.id;
+  record.benchmark = benchmark.name;
+  record.split = benchmark.split;
+  record.hand = suite.hands[trial.hand].name;
+  record.method = method.name;
+  record.variant = method.variant;
+  record.object = trial.object;
+  record.task = trial.task;
+  record.grasp_index = trial.grasp_index;
+  record.seed = trial.seed;
+  auto fail = [&](const char* outcome, const std::string& reason) {
+    record.status = results::TrialStatus::kError;
+    record.outcome = outcome;
+    record.reason = reason;
+  };
+  try {
+    const assets::HandModel& hand = context.Hand(trial.hand);
+    const ObjectEntry& object = context.Object(trial.benchmark, trial.object);
+    metrics::GraspToTest grasp;
+    double scale = 1;
+    nlohmann::ordered_json details;
+    if (method.name == "dataset") {
+      const assets::GraspRecord& g = object.grasps.at(trial.grasp_index);
+      if (!g.invalid_reason.empty()) {
+        fail("invalid_input", g.invalid_reason);
+        return record;
+      }
+      scale = g.scale;
+      grasp.grasp.X_WR = g.X_OR;
+      grasp.grasp.q = hand.JointsFromNamed(g.joints, "dexgraspnet");
+    } else {
+      const benchmarks::MiniTask* task = nullptr;
+      for (const benchmarks::MiniTask& t : object.tasks)
+        if (t.task == trial.task) task = &t;
+      if (task == nullptr)
+        throw InputError(fmt::format("object '{}' has no task '{}'", trial.object, trial.task));
+      const HeuristicGraspResult plan =
+          PlanHeuristicGrasp(hand, {object.pieces, object.piece_labels, task->part});
+      grasp.grasp = {plan.X_OR, plan.q};
+      grasp.pregrasp = assets::HandState{plan.X_OR_pregrasp, plan.q_pregrasp};
+      details["plan"] = {{"status", ToString(plan.status)},
+                         {"reason", plan.reason},
+                         {"fingertips_on_part", plan.num_fingertips_on_part}};
+    }
+    if (method.palm_backoff != 0) {
+      grasp.grasp.X_WR.translation() -=
+          method.palm_backoff * (grasp.grasp.X_WR.linear() * hand.X_RG.linear().col(2));
+    }
+    const SceneEntry scene = context.Scene(trial.hand, trial.benchmark, trial.object, scale);
+    assets::DataPtr& data = pool[scene.scene.get()];
+    if (!data) data.reset(mj_makeData(scene.scene->model.get()));
+    const metrics::SuccessResult result = metrics::EvaluateSuccess(
+        suite.protocol, *scene.scene, hand, grasp, *scene.distance, data.get());
+
+    record.status = result.verdict == metrics::GraspVerdict::kHeld ? results::TrialStatus::kSuccess
+                    : result.verdict == metrics::GraspVerdict::kFailed
+                        ? results::TrialStatus::kFailed
+                        : results::TrialStatus::kError;
+    record.outcome = result.outcome;
+    record.reason = result.reason;
+    if (result.verdict != metrics::GraspVerdict::kError) {
+      record.metrics["success"] = result.verdict == metrics::GraspVerdict::kHeld ? 1 : 0;
+    }
+    record.metrics["penetration_max_mm"] = 1e3 * result.penetration_max;
+    record.metrics["n_contacts"] = result.n_contacts;
+    record.metrics["self_collision"] = result.self_collision ? 1 : 0;
+    record.timings["sim"] = result.sim_seconds;
+    record.timings["steps"] = static_cast<double>(result.steps);
+    details["scale"] = scale;
+    details["contacts_per_link"] = result.contacts_per_link;
+    details["squeeze_delta"] = result.squeeze_delta;
+    nlohmann::ordered_json directions = nlohmann::ordered_json::array();
+    for (const metrics::DirectionOutcome& d : result.directions) {
+      directions.push_back({{"direction", {d.direction.x(), d.direction.y(), d.direction.z()}},
+                            {"held", d.held},
+                            {"translation_mm", 1e3 * d.translation},
+                            {"rotation_deg", d.rotation * 180 / M_PI},
+                            {"squeeze_translation_mm", 1e3 * d.squeeze_translation},
+                            {"contact_at_end", d.contact_at_end},
+                            {"duration_s", d.duration}});
+    }
+    details["directions"] = directions;
+    record.details_json = details.dump();
+  } catch (const InputError& e) {
+    fail("invalid_input", e.what());
+  } catch (const assets::MujocoError& e) {
+    fail("mujoco_error", e.what());
+  } catch (const std::exception& e) {
+    fail("exception", e.what());
+  }
+  record.timings["total"] = std::chrono::duration<double>(Clock::now() - start).count();
+  return record;
+}
+
+}  // namespace
+
+std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
+  std::vector<TrialSpec> trials;
+  for (size_t b = 0; b < suite.benchmarks.size(); ++b) {
+    const BenchmarkSpec& benchmark = suite.benchmarks[b];
+    // (object, grasp index or task) units of this benchmark.
+    std::vector<std::tuple<std::string, int, std::string>> records, tasks;
+    if (benchmark.name == "mini") {
+      for (const benchmarks::MiniObject& o : benchmarks::BuildMiniObjects()) {
+        if (!benchmark.objects.empty() &&
+            std::find(benchmark.objects.begin(), benchmark.objects.end(), o.code) ==
+                benchmark.objects.end())
+          continue;
+        for (const benchmarks::MiniTask& t : o.tasks) tasks.emplace_back(o.code, -1, t.task);
+      }
+    } else {
+      const assets::DexGraspNetDataset dataset(benchmark.root);
+      std::vector<std::string> codes =
+          benchmark.objects.empty() ? dataset.ObjectCodes() : benchmark.objects;
+      for (const std::string& code : codes) {
+        if (!dataset.HasGrasps(code)) continue;
+        // A file that cannot be read still yields its trials, each with the error.
+        int count = 0;
+        try {
+          count = static_cast<int>(dataset.LoadGrasps(code).size());
+        } catch (const InputError&) {
+          count = 1;
+        }
+        const int wanted =
+            benchmark.grasps_per_object > 0 ? std::min(benchmark.grasps_per_object, count) : count;
+        for (int k = 0; k < wanted; ++k)
+          records.emplace_back(code, static_cast<int>(int64_t(k) * count / wanted), "");
+      }
+    }
+    for (size_t m = 0; m < suite.methods.size(); ++m) {
+      const auto& units = suite.methods[m].name == "dataset" ? records : tasks;
+      for (size_t h = 0; h < suite.hands.size(); ++h) {
+        for (const auto& [object, grasp_index, task] : units) {
+          for (int s = 0; s < suite.seeds; ++s) {
+            TrialSpec trial;
+            trial.benchmark = static_cast<int>(b);
+            trial.hand = static_cast<int>(h);
+            trial.method = static_cast<int>(m);
+            trial.object = object;
+            trial.grasp_index = grasp_index;
+            trial.task = task;
+            trial.seed_index = s;
+            trial.id = StableHash(fmt::format(
+                "benchmark={}|split={}|object={}|grasp={}|task={}|hand={}|method={}|variant={}|"
+                "seed={}",
+                benchmark.name, benchmark.split, object, grasp_index, task, suite.hands[h].name,
+                suite.methods[m].name, suite.methods[m].variant, s));
+            trial.seed = std::stoull(StableHash("seed:" + trial.id), nullptr, 16);
+            trials.push_back(trial);
+          }
+        }
+      }
+    }
+  }
+  std::sort(trials.begin(), trials.end(),
+            [](const TrialSpec& a, const TrialSpec& b) { return a.id < b.id; });
+  for (size_t i = 1; i < trials.size(); ++i) {
+    if (trials[i].id == trials[i - 1].id) {
+      throw InputError(fmt::format(
+          "{}: two trials share the id {} (a hand or method listed twice under one name?)",
+          suite.source.string(), trials[i].id));
+    }
+  }
+  return trials;
+}
+
+results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial) {
+  TrialContext context(suite);
+  DataPool pool;
+  results::TrialRecord record = Evaluate(suite, trial, context, pool);
+  record.config_hash = ConfigHash(suite);
+  return record;
+}
+
+RunReport RunSuite(const Suite& suite, const RunOptions& options) {
+  if (options.shard_count < 1 || options.shard_index < 0 ||
+      options.shard_index >= options.shard_count) {
+    throw InputError(fmt::format("--shard {}/{}: expected I/N with 0 <= I < N", options.shard_index,
+                                 options.shard_count));
+  }
+  const Clock::time_point start = Clock::now();
+  fs::create_directories(options.out);
+  const std::string config_hash = ConfigHash(suite);
+  results::RunStore store = results::RunStore::Open(options.out / results::kStoreFileName);
+  if (const std::optional<std::string> existing = store.GetMeta("config_hash");
+      existing && *existing != config_hash) {
+    throw InputError(fmt::format(
+        "{}: holds a run of another configuration (config hash {}, this suite's is {}): "
+        "use another --out folder",
+        options.out.string(), *existing, config_hash));
+  }
+  store.SetMeta("suite", suite.name);
+  store.SetMeta("config_hash", config_hash);
+  store.SetMeta("git", GD_GIT_COMMIT);
+
+  RunReport report;
+  const std::vector<TrialSpec> all = ExpandTrials(suite);
+  report.trials_in_suite = static_cast<int>(all.size());
+  const std::set<std::string> finished = store.FinishedIds();
+  std::vector<const TrialSpec*> todo;
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (static_cast<int>(i % options.shard_count) != options.shard_index) continue;
+    ++report.trials_in_shard;
+    if (finished.count(all[i].id))
+      ++report.already_done;
+    else
+      todo.push_back(&all[i]);
+  }
+
+  TrialContext context(suite);
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::vector<results::TrialRecord> pending;
+  std::atomic<size_t> next{0};
+  std::atomic<int> running{std::max(1, options.threads)};
+  auto worker = [&] {
+    DataPool pool;
+    for (size_t i; (i = next.fetch_add(1)) < todo.size();) {
+      results::TrialRecord record = Evaluate(suite, *todo[i], context, pool);
+      record.config_hash = config_hash;
+      std::lock_guard lock(mutex);
+      pending.push_back(std::move(record));
+      wake.notify_one();
+    }
+    --running;
+    wake.notify_one();
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::max(1, options.threads); ++t) threads.emplace_back(worker);
+
+  // This thread is the store's only writer: a batch per wake-up, so a killed
+  // run loses at most the trials in flight and the batch being written.
+  Progress progress(todo.size(), options.progress);
+  for (;;) {
+    std::vector<results::TrialRecord> batch;
+    {
+      std::unique_lock lock(mutex);
+      wake.wait_for(lock, std::chrono::milliseconds(500),
+                    [&] { return !pending.empty() || running == 0; });
+      batch.swap(pending);
+    }
+    if (!batch.empty()) {
+      store.PutBatch(batch);
+      for (const results::TrialRecord& r : batch)
+        report.errors += r.status == results::TrialStatus::kError;
+      report.ran += static_cast<int>(batch.size());
+      progress.Update(report.ran, report.errors);
+    }
+    if (running == 0) {
+      std::lock_guard lock(mutex);
+      if (pending.empty()) break;
+    }
+  }
+  for (std::thread& t : threads) t.join();
+  progress.Finish(report.ran, report.errors);
+
+  // config.resolved.yaml: the suite as run, with versions and input hashes.
+  std::string provenance =
+      fmt::format("provenance:\n  gdbench_git: {}\n  mujoco: {}\n  config_hash: {}\n  inputs:\n",
+                  GD_GIT_COMMIT, mj_versionString(), config_hash);
+  for (const auto& [key, hash] : context.InputHashes())
+    provenance += fmt::format("    \"{}\": {}\n", key, hash);
+  std::ofstream(options.out / "config.resolved.yaml") << ResolvedYaml(suite) << provenance;
+
+  report.summary = results::SummarizeRun(options.out);
+  results::WriteSummary(options.out, report.summary);
+  results::WriteTables(options.out, report.summary);
+  report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return report;
+}
+
+}  // namespace gd::harness

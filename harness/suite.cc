@@ -1,0 +1,311 @@
+#include "harness/suite.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "assets/error.h"
+
+namespace gd::harness {
+namespace {
+
+namespace fs = std::filesystem;
+
+[[noreturn]] void Fail(const std::string& source, const YAML::Node& node, const std::string& key,
+                       const std::string& message) {
+  const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+  throw InputError(line > 0 ? fmt::format("{}: line {}: key '{}': {}", source, line, key, message)
+                            : fmt::format("{}: key '{}': {}", source, key, message));
+}
+
+template <typename T>
+T As(const YAML::Node& node, const std::string& source, const std::string& key,
+     const char* expected) {
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    Fail(source, node, key, fmt::format("expected {}, found '{}'", expected, YAML::Dump(node)));
+  }
+}
+
+void CheckKeys(const YAML::Node& map, const std::set<std::string>& known, const std::string& source,
+               const std::string& where) {
+  if (!map.IsMap()) Fail(source, map, where, "expected a mapping");
+  for (const auto& entry : map) {
+    const std::string key = entry.first.as<std::string>();
+    if (!known.count(key)) {
+      std::string list;
+      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+      Fail(source, entry.first, where.empty() ? key : where + "." + key,
+           fmt::format("unknown key (known: {})", list));
+    }
+  }
+}
+
+// Sets `path` (dotted, list items by index) in `root` to the YAML value `text`.
+void ApplyOverride(YAML::Node root, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InputError(fmt::format("override '{}': expected key.path=value", assignment));
+  }
+  const std::string path = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw InputError(fmt::format("override '{}': the value is not YAML: {}", assignment, e.msg));
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  std::vector<YAML::Node> chain{root};
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node current = chain.back();
+    const std::string& part = parts[i];
+    if (current.IsSequence()) {
+      size_t index = 0;
+      try {
+        index = std::stoul(part);
+      } catch (const std::exception&) {
+        throw InputError(
+            fmt::format("override '{}': '{}' indexes a list: expected a number", assignment, part));
+      }
+      if (index >= current.size()) {
+        throw InputError(fmt::format("override '{}': index {} past the list's {} items", assignment,
+                                     index, current.size()));
+      }
+      chain.push_back(current[index]);
+    } else {
+      if (current[part].IsScalar() && parts[i] == "protocol") {
+        // `protocol: name` becomes a mapping so that one field can be overridden.
+        YAML::Node named;
+        named["name"] = current[part].as<std::string>();
+        current[part] = named;
+      }
+      chain.push_back(current[part]);
+    }
+  }
+  YAML::Node parent = chain.back();
+  if (parent.IsSequence()) {
+    parent[std::stoul(parts.back())] = value;
+  } else {
+    parent[parts.back()] = value;
+  }
+}
+
+fs::path Resolve(const fs::path& base, const std::string& p) {
+  if (p.empty()) return {};
+  const fs::path path(p);
+  return path.is_absolute() ? path : (base / path).lexically_normal();
+}
+
+metrics::SuccessProtocol ParseProtocol(const YAML::Node& node, const std::string& source) {
+  if (!node) return metrics::SuccessProtocolPreset("dexgraspnet");
+  if (node.IsScalar()) return metrics::SuccessProtocolPreset(node.as<std::string>());
+  if (!node.IsMap()) Fail(source, node, "protocol", "expected a preset name or a mapping");
+  metrics::SuccessProtocol protocol = metrics::SuccessProtocolPreset(
+      node["name"] ? As<std::string>(node["name"], source, "protocol.name", "a name")
+                   : std::string("dexgraspnet"));
+  std::set<std::string> known;
+  protocol.ForEachField([&](const char* name, auto&) { known.insert(name); });
+  CheckKeys(node, known, source, "protocol");
+  protocol.ForEachField([&](const char* name, auto& field) {
+    using T = std::decay_t<decltype(field)>;
+    if (std::string(name) == "name" || !node[name]) return;
+    if constexpr (std::is_same_v<T, bool>)
+      field = As<bool>(node[name], source, std::string("protocol.") + name, "true or false");
+    else if constexpr (std::is_same_v<T, int>)
+      field = As<int>(node[name], source, std::string("protocol.") + name, "an integer");
+    else if constexpr (std::is_same_v<T, double>)
+      field = As<double>(node[name], source, std::string("protocol.") + name, "a number");
+    else
+      field = As<std::string>(node[name], source, std::string("protocol.") + name, "a string");
+  });
+  return protocol;
+}
+
+}  // namespace
+
+std::string StableHash(const std::string& text) {
+  uint64_t hash = 14695981039346656037ull;
+  for (unsigned char c : text) {
+    hash ^= c;
+    hash *= 1099511628211ull;
+  }
+  return fmt::format("{:016x}", hash);
+}
+
+Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::path& base_dir,
+                 const std::vector<std::string>& overrides) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw InputError(
+        fmt::format("{}: line {}: malformed YAML: {}", source, e.mark.line + 1, e.msg));
+  }
+  if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping at the top", source));
+  for (const std::string& o : overrides) ApplyOverride(root, o);
+  CheckKeys(root, {"suite", "benchmarks", "hands", "methods", "seeds", "protocol"}, source, "");
+
+  Suite suite;
+  suite.source = source;
+  suite.name = root["suite"] ? As<std::string>(root["suite"], source, "suite", "a name")
+                             : fs::path(source).stem().string();
+  if (root["seeds"]) suite.seeds = As<int>(root["seeds"], source, "seeds", "an integer");
+  if (suite.seeds < 1) Fail(source, root["seeds"], "seeds", "expected at least 1");
+
+  if (!root["benchmarks"] || !root["benchmarks"].IsSequence() || root["benchmarks"].size() == 0) {
+    Fail(source, root, "benchmarks", "expected a list of benchmarks");
+  }
+  for (size_t i = 0; i < root["benchmarks"].size(); ++i) {
+    const YAML::Node b = root["benchmarks"][i];
+    const std::string where = fmt::format("benchmarks.{}", i);
+    CheckKeys(b, {"name", "root", "split", "objects", "grasps_per_object"}, source, where);
+    BenchmarkSpec spec;
+    spec.name = As<std::string>(b["name"], source, where + ".name", "dexgraspnet or mini");
+    if (spec.name != "dexgraspnet" && spec.name != "mini") {
+      Fail(source, b["name"], where + ".name",
+           fmt::format("expected dexgraspnet or mini, found '{}'", spec.name));
+    }
+    if (b["root"])
+      spec.root = Resolve(base_dir, As<std::string>(b["root"], source, where + ".root", "a path"));
+    if (spec.name == "dexgraspnet" && spec.root.empty())
+      Fail(source, b, where + ".root", "a dexgraspnet benchmark needs a root");
+    spec.split =
+        b["split"] ? As<std::string>(b["split"], source, where + ".split", "a name") : spec.name;
+    if (b["objects"])
+      spec.objects =
+          As<std::vector<std::string>>(b["objects"], source, where + ".objects", "a list of codes");
+    if (b["grasps_per_object"])
+      spec.grasps_per_object =
+          As<int>(b["grasps_per_object"], source, where + ".grasps_per_object", "an integer");
+    suite.benchmarks.push_back(spec);
+  }
+
+  if (!root["hands"] || !root["hands"].IsSequence() || root["hands"].size() == 0) {
+    Fail(source, root, "hands", "expected a list of hands");
+  }
+  for (size_t i = 0; i < root["hands"].size(); ++i) {
+    const YAML::Node h = root["hands"][i];
+    const std::string where = fmt::format("hands.{}", i);
+    HandSpec spec;
+    if (h.IsScalar()) {
+      spec.source = h.as<std::string>();
+    } else {
+      CheckKeys(h, {"name", "source", "asset_root", "search_paths", "kp", "kv", "force_limit"},
+                source, where);
+      spec.source =
+          As<std::string>(h["source"], source, where + ".source", "a built-in hand or a file");
+      if (h["name"]) spec.name = As<std::string>(h["name"], source, where + ".name", "a name");
+      if (h["asset_root"])
+        spec.load.asset_root = Resolve(
+            base_dir, As<std::string>(h["asset_root"], source, where + ".asset_root", "a path"));
+      if (h["search_paths"]) {
+        for (const std::string& p : As<std::vector<std::string>>(
+                 h["search_paths"], source, where + ".search_paths", "a list of paths")) {
+          spec.load.search_paths.push_back(Resolve(base_dir, p));
+        }
+      }
+      if (h["kp"]) spec.kp = As<double>(h["kp"], source, where + ".kp", "a number");
+      if (h["kv"]) spec.kv = As<double>(h["kv"], source, where + ".kv", "a number");
+      if (h["force_limit"])
+        spec.force_limit = As<double>(h["force_limit"], source, where + ".force_limit", "a number");
+    }
+    const bool builtin =
+        !fs::path(spec.source).has_parent_path() && fs::path(spec.source).extension().empty();
+    if (!builtin) spec.source = Resolve(base_dir, spec.source).string();
+    if (spec.name.empty())
+      spec.name = builtin ? spec.source : fs::path(spec.source).stem().string();
+    suite.hands.push_back(spec);
+  }
+
+  const YAML::Node methods = root["methods"];
+  if (!methods || !methods.IsSequence() || methods.size() == 0)
+    Fail(source, root, "methods", "expected a list of methods");
+  for (size_t i = 0; i < methods.size(); ++i) {
+    const YAML::Node m = methods[i];
+    const std::string where = fmt::format("methods.{}", i);
+    MethodSpec spec;
+    if (m.IsScalar()) {
+      spec.name = m.as<std::string>();
+    } else {
+      CheckKeys(m, {"name", "variant", "palm_backoff"}, source, where);
+      spec.name = As<std::string>(m["name"], source, where + ".name", "a method name");
+      if (m["variant"])
+        spec.variant = As<std::string>(m["variant"], source, where + ".variant", "a name");
+      if (m["palm_backoff"])
+        spec.palm_backoff =
+            As<double>(m["palm_backoff"], source, where + ".palm_backoff", "metres");
+    }
+    if (spec.name != "dataset" && spec.name != "heuristic-palm-facing") {
+      Fail(source, m, where + ".name",
+           fmt::format("expected dataset or heuristic-palm-facing, found '{}'", spec.name));
+    }
+    suite.methods.push_back(spec);
+  }
+  suite.protocol = ParseProtocol(root["protocol"], source);
+  return suite;
+}
+
+Suite LoadSuite(const fs::path& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw InputError(fmt::format("{}: cannot read the suite file", path.string()));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseSuite(ss.str(), path.string(), fs::absolute(path).parent_path(), overrides);
+}
+
+std::string ResolvedYaml(const Suite& suite) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "suite" << YAML::Value << suite.name;
+  out << YAML::Key << "seeds" << YAML::Value << suite.seeds;
+  out << YAML::Key << "benchmarks" << YAML::Value << YAML::BeginSeq;
+  for (const BenchmarkSpec& b : suite.benchmarks) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << b.name;
+    if (!b.root.empty()) out << YAML::Key << "root" << YAML::Value << b.root.string();
+    out << YAML::Key << "split" << YAML::Value << b.split;
+    out << YAML::Key << "objects" << YAML::Value << YAML::Flow << b.objects;
+    out << YAML::Key << "grasps_per_object" << YAML::Value << b.grasps_per_object << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "hands" << YAML::Value << YAML::BeginSeq;
+  for (const HandSpec& h : suite.hands) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << h.name << YAML::Key << "source"
+        << YAML::Value << h.source;
+    if (!h.load.asset_root.empty())
+      out << YAML::Key << "asset_root" << YAML::Value << h.load.asset_root.string();
+    if (!h.load.search_paths.empty()) {
+      out << YAML::Key << "search_paths" << YAML::Value << YAML::BeginSeq;
+      for (const fs::path& p : h.load.search_paths) out << p.string();
+      out << YAML::EndSeq;
+    }
+    if (h.kp >= 0) out << YAML::Key << "kp" << YAML::Value << h.kp;
+    if (h.kv >= 0) out << YAML::Key << "kv" << YAML::Value << h.kv;
+    if (h.force_limit >= 0) out << YAML::Key << "force_limit" << YAML::Value << h.force_limit;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "methods" << YAML::Value << YAML::BeginSeq;
+  for (const MethodSpec& m : suite.methods) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << m.name << YAML::Key << "variant"
+        << YAML::Value << m.variant << YAML::Key << "palm_backoff" << YAML::Value << m.palm_backoff
+        << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "protocol" << YAML::Value << YAML::BeginMap;
+  metrics::SuccessProtocol protocol = suite.protocol;
+  protocol.ForEachField(
+      [&](const char* name, auto& field) { out << YAML::Key << name << YAML::Value << field; });
+  out << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+std::string ConfigHash(const Suite& suite) { return StableHash(ResolvedYaml(suite)); }
+
+}  // namespace gd::harness

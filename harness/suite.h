@@ -1,0 +1,73 @@
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "assets/hand_model.h"
+#include "metrics/success_protocol.h"
+
+namespace gd::harness {
+
+// Where trials come from.
+struct BenchmarkSpec {
+  // "dexgraspnet": a DexGraspNet tree at `root`, one trial per grasp record;
+  // "mini": the embedded mini suite (generated, no files needed), one trial
+  // per (object, task).
+  std::string name;
+  std::filesystem::path root;  // dexgraspnet only; relative paths are relative to the suite file
+  std::string split;           // a label for tables ("sample", "mini", ...)
+  std::vector<std::string> objects;  // object codes to use; empty = all
+  int grasps_per_object = 0;         // > 0: an evenly spaced subset of each object's records
+};
+
+struct HandSpec {
+  std::string name;    // as shown in tables; defaults to the source's name
+  std::string source;  // a built-in name or a URDF/MJCF path
+  assets::HandLoadOptions load;
+  // Control gains override the hand's own (its sidecar or our defaults) when set (>= 0).
+  double kp = -1, kv = -1, force_limit = -1;
+};
+
+struct MethodSpec {
+  // "dataset": the benchmark's own grasps; "heuristic-palm-facing": see
+  // harness/heuristic_grasp.h.
+  std::string name;
+  std::string variant = "full";
+  double palm_backoff =
+      0;  // m: move the grasp's root back along the hand's approach (a perturbation)
+};
+
+// A suite: what to run, fully resolved. Built from YAML (see benchmarks/*.yaml)
+// plus key=value overrides of any key by its dotted path (list items by index:
+// `hands.0.kp=10`, `protocol.test_time=1`).
+struct Suite {
+  std::string name;
+  std::filesystem::path source;  // the suite file, or "(command line)"
+  std::vector<BenchmarkSpec> benchmarks;
+  std::vector<HandSpec> hands;
+  std::vector<MethodSpec> methods;
+  int seeds = 1;
+  metrics::SuccessProtocol protocol;
+};
+
+// Reads a suite file and applies overrides ("key.path=value"). Throws
+// gd::InputError naming the file and key for unknown keys, wrong types and
+// malformed overrides.
+Suite LoadSuite(const std::filesystem::path& path, const std::vector<std::string>& overrides = {});
+
+// The same from YAML text; relative paths resolve against `base_dir`.
+Suite ParseSuite(const std::string& yaml, const std::string& source_name,
+                 const std::filesystem::path& base_dir,
+                 const std::vector<std::string>& overrides = {});
+
+// The suite with every default filled in, as YAML (config.resolved.yaml
+// without the provenance block), and its hash: what must match to resume or
+// merge runs.
+std::string ResolvedYaml(const Suite& suite);
+std::string ConfigHash(const Suite& suite);
+
+// A 64-bit FNV-1a hash as 16 hex digits: stable across runs and platforms.
+std::string StableHash(const std::string& text);
+
+}  // namespace gd::harness

@@ -1,0 +1,353 @@
+#include "metrics/success_protocol.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "assets/error.h"
+#include "metrics/hand_object_distance.h"
+
+namespace gd::metrics {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// ±x, ±y, ±z of the object frame: DexGraspNet's six gravity directions.
+const Eigen::Vector3d kDirections[6] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0},
+                                        {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
+
+bool IsHandGeom(const assets::SceneLayout& L, int g) {
+  return std::find(L.hand_geoms.begin(), L.hand_geoms.end(), g) != L.hand_geoms.end();
+}
+bool IsObjectGeom(const assets::SceneLayout& L, int g) {
+  return std::find(L.object_geoms.begin(), L.object_geoms.end(), g) != L.object_geoms.end();
+}
+
+int HandObjectContacts(const mjModel* m, const mjData* d, const assets::SceneLayout& L,
+                       std::map<std::string, int>* per_link = nullptr) {
+  int n = 0;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool hand1 = IsHandGeom(L, c.geom1), hand2 = IsHandGeom(L, c.geom2);
+    if ((hand1 && IsObjectGeom(L, c.geom2)) || (hand2 && IsObjectGeom(L, c.geom1))) {
+      ++n;
+      if (per_link)
+        (*per_link)[mj_id2name(m, mjOBJ_BODY, m->geom_bodyid[hand1 ? c.geom1 : c.geom2])]++;
+    }
+  }
+  return n;
+}
+
+bool SelfCollision(const mjModel* m, const mjData* d, const assets::SceneLayout& L) {
+  for (size_t i = 0; i < L.hand_geoms.size(); ++i) {
+    for (size_t k = i + 1; k < L.hand_geoms.size(); ++k) {
+      const int a = L.hand_geoms[i], b = L.hand_geoms[k];
+      const int ba = m->geom_bodyid[a], bb = m->geom_bodyid[b];
+      // Neighbouring links overlap at their joints by design.
+      if (ba == bb || m->body_parentid[ba] == bb || m->body_parentid[bb] == ba) continue;
+      if (GeomPairDistance(m, d, a, b) < -1e-3) return true;
+    }
+  }
+  return false;
+}
+
+// The joint targets that push the hand's near-contact points `depth` into the
+// object along its normal: the least-norm joint change meeting one row per
+// geom, n·(J Δq) = -(gap + depth), solved with a little damping.
+std::vector<double> SqueezeDelta(const SuccessProtocol& protocol,
+                                 const assets::CompiledScene& scene, const ObjectDistance& object,
+                                 mjData* d) {
+  const mjModel* m = scene.model.get();
+  const assets::SceneLayout& L = scene.layout;
+  const int n_joints = static_cast<int>(L.hand_joint_dof.size());
+  std::vector<Eigen::VectorXd> rows;
+  std::vector<double> targets;
+  std::vector<mjtNum> jacp(3 * m->nv);
+  auto add_row = [&](int body, const Eigen::Vector3d& p_W, const Eigen::Vector3d& n_W, double gap) {
+    mj_jac(m, d, jacp.data(), nullptr, p_W.data(), body);
+    Eigen::VectorXd row(n_joints);
+    for (int j = 0; j < n_joints; ++j) {
+      const int dof = L.hand_joint_dof[j];
+      row[j] = n_W.x() * jacp[dof] + n_W.y() * jacp[m->nv + dof] + n_W.z() * jacp[2 * m->nv + dof];
+    }
+    if (row.norm() < 1e-9) return;  // the root's own geoms: no finger moves them
+    rows.push_back(row);
+    targets.push_back(-(gap + protocol.squeeze_depth));
+  };
+  // Penetrating geoms: MuJoCo's contacts give the point and normal.
+  std::vector<bool> done(m->ngeom, false);
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool hand_first = IsHandGeom(L, c.geom1);
+    const int hand_geom = hand_first ? c.geom1 : c.geom2;
+    if (!IsHandGeom(L, hand_geom) || !IsObjectGeom(L, hand_first ? c.geom2 : c.geom1) ||
+        done[hand_geom])
+      continue;
+    done[hand_geom] = true;
+    // The contact normal points from geom1 to geom2; we want object -> hand.
+    Eigen::Vector3d n(c.frame[0], c.frame[1], c.frame[2]);
+    if (!hand_first) n = -n;
+    add_row(m->geom_bodyid[hand_geom], Eigen::Vector3d(c.pos[0], c.pos[1], c.pos[2]), n, c.dist);
+  }
+  // Geoms near but clear of the object: FCL's nearest points.
+  const Eigen::Isometry3d X_WO = ObjectPose(scene, d), X_OW = X_WO.inverse();
+  for (int g : L.hand_geoms) {
+    if (done[g]) continue;
+    const ObjectDistance::Gap gap = object.GeomGap(m, d, g, X_OW);
+    if (!(gap.distance > 0 && gap.distance < protocol.squeeze_contact_distance)) continue;
+    const Eigen::Vector3d n = X_WO.linear() * (gap.p_geom - gap.p_object).normalized();
+    add_row(m->geom_bodyid[g], X_WO * gap.p_geom, n, gap.distance);
+  }
+  std::vector<double> delta(n_joints, 0.0);
+  if (rows.empty()) return delta;
+  Eigen::MatrixXd A(rows.size(), n_joints);
+  for (size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r];
+  const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(targets.data(), targets.size());
+  const Eigen::MatrixXd AAt =
+      A * A.transpose() + 1e-6 * Eigen::MatrixXd::Identity(A.rows(), A.rows());
+  const Eigen::VectorXd dq = A.transpose() * AAt.ldlt().solve(b);
+  for (int j = 0; j < n_joints; ++j) delta[j] = dq[j];
+  return delta;
+}
+
+double Clamp(const assets::HandJoint& joint, double q) {
+  return joint.limited ? std::clamp(q, joint.lower, joint.upper) : q;
+}
+
+std::string Warnings(const mjData* d) {
+  std::string out;
+  const std::pair<int, const char*> kinds[] = {{mjWARN_BADQACC, "BADQACC"},
+                                               {mjWARN_BADQVEL, "BADQVEL"},
+                                               {mjWARN_BADQPOS, "BADQPOS"},
+                                               {mjWARN_CNSTRFULL, "CNSTRFULL"},
+                                               {mjWARN_CONTACTFULL, "CONTACTFULL"}};
+  for (const auto& [kind, name] : kinds) {
+    if (d->warning[kind].number > 0)
+      out += fmt::format("{}{} x{}", out.empty() ? "" : ", ", name, d->warning[kind].number);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> SuccessProtocolNames() { return {"dexgraspnet", "dexgraspbench"}; }
+
+SuccessProtocol SuccessProtocolPreset(const std::string& name) {
+  SuccessProtocol p;
+  if (name == "dexgraspnet") return p;
+  if (name == "dexgraspbench") {
+    p.name = name;
+    p.timestep = 0.004;
+    p.object_mass_kg = 0.1;
+    p.friction = 0.6;
+    p.contact_solref_timeconst = 0.005;
+    p.contact_solimp_dmin = 0.5;
+    p.pregrasp_open_fraction = 0.1;
+    p.approach_time = 0.4;
+    p.squeeze_time = 0.4;
+    p.settle_time = 0;
+    p.pull_acceleration = 10;
+    p.test_time = 2.0;
+    p.success_rule = "pose";
+    p.max_start_penetration = 0.01;
+    return p;
+  }
+  std::string known;
+  for (const std::string& n : SuccessProtocolNames()) known += (known.empty() ? "" : ", ") + n;
+  throw InputError(fmt::format("unknown success protocol '{}' (known: {})", name, known));
+}
+
+assets::SceneOptions SceneOptionsFor(const SuccessProtocol& protocol,
+                                     const assets::HandControl& control) {
+  assets::SceneOptions options;
+  options.timestep = protocol.timestep;
+  options.solver_iterations = protocol.solver_iterations;
+  options.noslip_iterations = protocol.noslip_iterations;
+  options.impratio = protocol.impratio;
+  options.mount = assets::HandMount::kMocap;
+  options.control = control;
+  return options;
+}
+
+void ApplyToObject(const SuccessProtocol& protocol, assets::SceneObject& object) {
+  double volume = 0;
+  for (const assets::TriangleMesh& piece : object.pieces)
+    volume += std::abs(assets::MeshVolume(piece));
+  object.mass_kg =
+      protocol.object_mass_kg > 0 ? protocol.object_mass_kg : protocol.object_density * volume;
+  object.friction = protocol.friction;
+  object.solref_timeconst = protocol.contact_solref_timeconst;
+  object.solimp_dmin = protocol.contact_solimp_dmin;
+}
+
+SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::CompiledScene& scene,
+                              const assets::HandModel& hand, const GraspToTest& grasp,
+                              const ObjectDistance& object_distance, mjData* d) {
+  const mjModel* m = scene.model.get();
+  const assets::SceneLayout& L = scene.layout;
+  if (L.object_qpos < 0 || L.hand_mocap < 0) {
+    throw InputError("the success protocol needs a free object and a mocap-mounted hand");
+  }
+  SuccessResult result;
+
+  // Diagnostics at the grasp pose.
+  mj_resetData(m, d);
+  assets::SetHandState(scene, grasp.grasp, d);
+  mj_forward(m, d);
+  result.n_contacts = HandObjectContacts(m, d, L, &result.contacts_per_link);
+  const Eigen::Isometry3d X_OW = ObjectPose(scene, d).inverse();
+  for (int g : L.hand_geoms) {
+    result.penetration_max =
+        std::max(result.penetration_max, -object_distance.GeomSignedDistance(m, d, g, X_OW));
+  }
+  result.self_collision = SelfCollision(m, d, L);
+  if (protocol.max_start_penetration > 0 &&
+      result.penetration_max > protocol.max_start_penetration) {
+    result.verdict = GraspVerdict::kFailed;
+    result.outcome = "penetrating_start";
+    result.reason = fmt::format("the grasp starts {:.1f} mm inside the object (limit {:.1f} mm)",
+                                1e3 * result.penetration_max, 1e3 * protocol.max_start_penetration);
+    return result;
+  }
+
+  // Targets: pre-grasp -> grasp -> squeeze.
+  result.squeeze_delta = SqueezeDelta(protocol, scene, object_distance, d);
+  const size_t n_joints = hand.joints.size();
+  std::vector<double> q_grasp = grasp.grasp.q, q_squeeze(n_joints), q_pre(n_joints);
+  for (size_t j = 0; j < n_joints; ++j) {
+    q_squeeze[j] = Clamp(hand.joints[j], q_grasp[j] + result.squeeze_delta[j]);
+    const double open = Clamp(hand.joints[j], 0.0);
+    q_pre[j] = q_grasp[j] + protocol.pregrasp_open_fraction * (open - q_grasp[j]);
+  }
+  assets::HandState start = grasp.pregrasp.value_or(assets::HandState{grasp.grasp.X_WR, q_pre});
+  if (protocol.approach_time <= 0) start = grasp.grasp;
+
+  const double dt = m->opt.timestep;
+  const int approach_steps = static_cast<int>(std::lround(protocol.approach_time / dt));
+  const int squeeze_steps = static_cast<int>(std::lround(protocol.squeeze_time / dt));
+  const int settle_steps = static_cast<int>(std::lround(protocol.settle_time / dt));
+  const int test_steps = static_cast<int>(std::lround(protocol.test_time / dt));
+  const int settled_steps = std::max(1, static_cast<int>(std::lround(protocol.settled_time / dt)));
+  const double mass = m->body_subtreemass[L.object_body];
+  const double max_rotation = protocol.max_rotation_deg * M_PI / 180;
+  const int object_body = L.object_body;
+  const bool check_contact = protocol.success_rule.find("contact") != std::string::npos;
+  const bool check_pose = protocol.success_rule.find("pose") != std::string::npos;
+  if (!check_contact && !check_pose) {
+    throw InputError(fmt::format("success_rule: expected contact, pose or contact+pose, found '{}'",
+                                 protocol.success_rule));
+  }
+
+  auto set_targets = [&](const std::vector<double>& a, const std::vector<double>& b, double s) {
+    for (size_t j = 0; j < n_joints; ++j)
+      if (L.hand_actuator[j] >= 0) d->ctrl[L.hand_actuator[j]] = a[j] + s * (b[j] - a[j]);
+  };
+  auto set_mocap = [&](const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, double s) {
+    const Eigen::Vector3d p = a.translation() + s * (b.translation() - a.translation());
+    const Eigen::Quaterniond q =
+        Eigen::Quaterniond(a.linear()).slerp(s, Eigen::Quaterniond(b.linear()));
+    double* mp = d->mocap_pos + 3 * L.hand_mocap;
+    double* mq = d->mocap_quat + 4 * L.hand_mocap;
+    mp[0] = p.x(), mp[1] = p.y(), mp[2] = p.z();
+    mq[0] = q.w(), mq[1] = q.x(), mq[2] = q.y(), mq[3] = q.z();
+  };
+  // The object's motion since `reference` (its position and orientation).
+  auto object_pose = [&] {
+    const double* q = d->qpos + L.object_qpos;
+    return std::pair{Eigen::Vector3d(q[0], q[1], q[2]), Eigen::Quaterniond(q[3], q[4], q[5], q[6])};
+  };
+  auto object_motion = [&](const std::pair<Eigen::Vector3d, Eigen::Quaterniond>& reference,
+                           double& translation, double& rotation) {
+    const auto [p, q] = object_pose();
+    translation = (p - reference.first).norm();
+    rotation = reference.second.angularDistance(q);
+  };
+  const std::pair<Eigen::Vector3d, Eigen::Quaterniond> at_rest{Eigen::Vector3d::Zero(),
+                                                               Eigen::Quaterniond::Identity()};
+
+  const Clock::time_point wall_start = Clock::now();
+  result.verdict = GraspVerdict::kHeld;
+  result.outcome = "held";
+  for (const Eigen::Vector3d& direction : kDirections) {
+    mj_resetData(m, d);
+    assets::SetHandState(scene, start, d);
+    mj_forward(m, d);
+    DirectionOutcome out;
+    out.direction = direction;
+    std::string diverged;
+    auto step = [&]() -> bool {
+      mj_step(m, d);
+      ++result.steps;
+      diverged = Warnings(d);
+      return diverged.empty();
+    };
+    bool ok = true;
+    for (int i = 1; ok && i <= approach_steps; ++i) {
+      const double s = static_cast<double>(i) / approach_steps;
+      set_mocap(start.X_WR, grasp.grasp.X_WR, s);
+      set_targets(start.q, q_grasp, s);
+      ok = step();
+    }
+    for (int i = 1; ok && i <= squeeze_steps; ++i) {
+      set_targets(q_grasp, q_squeeze, static_cast<double>(i) / squeeze_steps);
+      ok = step();
+    }
+    set_targets(q_squeeze, q_squeeze, 0);
+    for (int i = 1; ok && i <= settle_steps; ++i) ok = step();
+    // The pull is judged from where the squeeze left the object.
+    const auto pull_start = object_pose();
+    if (ok) object_motion(at_rest, out.squeeze_translation, out.squeeze_rotation);
+    double* force = d->xfrc_applied + 6 * object_body;
+    for (int k = 0; k < 3; ++k) force[k] = mass * protocol.pull_acceleration * direction[k];
+    int slow_steps = 0;
+    for (int i = 1; ok && i <= test_steps; ++i) {
+      ok = step();
+      if (!ok || !protocol.stop_when_decided) continue;
+      double translation, rotation;
+      object_motion(pull_start, translation, rotation);
+      const bool out_of_tolerance =
+          translation > protocol.max_translation || rotation > max_rotation;
+      if (check_pose && out_of_tolerance) break;
+      // Pulled on with nothing to stop it, an object this far out is gone.
+      if (translation > 2 * protocol.max_translation) break;
+      const double* v = d->qvel + L.object_dof;
+      const bool slow = Eigen::Vector3d(v[0], v[1], v[2]).norm() < protocol.settled_speed &&
+                        Eigen::Vector3d(v[3], v[4], v[5]).norm() < protocol.settled_speed / 0.05;
+      slow_steps = slow ? slow_steps + 1 : 0;
+      if (slow_steps >= settled_steps && !out_of_tolerance && HandObjectContacts(m, d, L) > 0)
+        break;
+    }
+    out.duration = d->time;
+    if (!ok) {
+      result.verdict = GraspVerdict::kError;
+      const bool full = diverged.find("FULL") != std::string::npos;
+      result.outcome = full ? "buffer_full" : "diverged";
+      result.reason =
+          fmt::format("MuJoCo warned {} at t = {:.3f} s while pulling along ({:g}, {:g}, {:g}){}",
+                      diverged, d->time, direction.x(), direction.y(), direction.z(),
+                      full ? ": raise njmax/nconmax" : ": the simulation diverged");
+      break;
+    }
+    object_motion(pull_start, out.translation, out.rotation);
+    out.contact_at_end = HandObjectContacts(m, d, L) > 0;
+    const bool in_pose = out.translation < protocol.max_translation && out.rotation < max_rotation;
+    out.held = (!check_contact || out.contact_at_end) && (!check_pose || in_pose);
+    result.directions.push_back(out);
+    if (!out.held) {
+      result.verdict = GraspVerdict::kFailed;
+      result.outcome = out.contact_at_end ? "slipped" : "dropped";
+      result.reason = fmt::format(
+          "pulled along ({:g}, {:g}, {:g}): the object moved {:.1f} mm and turned {:.1f}°{}",
+          direction.x(), direction.y(), direction.z(), 1e3 * out.translation,
+          out.rotation * 180 / M_PI, out.contact_at_end ? "" : " and lost contact");
+      break;
+    }
+  }
+  result.sim_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (result.verdict == GraspVerdict::kHeld) result.reason = "held in all six directions";
+  return result;
+}
+
+}  // namespace gd::metrics

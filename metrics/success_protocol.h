@@ -1,0 +1,154 @@
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Geometry>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "assets/scene.h"
+#include "metrics/object_distance.h"
+
+namespace gd::metrics {
+
+// A simulated success test: a named, versioned preset whose every parameter
+// is here (and so in the run's config.resolved.yaml). Presets:
+//  - "dexgraspnet" (after DexGraspNet's Isaac validator): the fingers are
+//    squeezed toward the object from the grasp pose, then each of six tests
+//    pulls the object with its weight along ±x, ±y, ±z of the object frame;
+//    a test passes when hand and object still touch at its end.
+//  - "dexgraspbench" (after DexGraspBench's MuJoCo protocol): pre-grasp →
+//    grasp → squeeze, then a force of mass × 10 m/s² along each direction for
+//    2 s; a test passes when the object moved < 5 cm and turned < 15°; a start
+//    that penetrates more than 1 cm fails up front.
+// The hand is held at its root by a weld to a mocap body; gravity is off and
+// the pull is an external force on the object, which is equivalent for a
+// fixed hand and needs no rotation of the scene.
+struct SuccessProtocol {
+  std::string name = "dexgraspnet";
+  int version = 1;
+
+  // Physics. The object's mass is object_mass_kg when > 0, else density × volume.
+  double timestep = 0.002;      // s
+  double object_density = 500;  // kg/m³ (DexGraspNet)
+  double object_mass_kg = 0;
+  double friction =
+      3.0;  // sliding friction of the object's geoms; MuJoCo takes the max with the hand's
+  double contact_solref_timeconst = 0.005;  // s; object geoms' solref[0]
+  double contact_solimp_dmin = 0.9;         // object geoms' solimp[0]
+  int solver_iterations = 100;
+  int noslip_iterations = 2;
+  double impratio = 10;  // stiff friction cones: at 1, grasps slide out under a squeeze
+
+  // Motion before the test.
+  double pregrasp_open_fraction = 0;  // > 0: start this fraction more open and close to the grasp
+  double approach_time = 0;           // s, pre-grasp → grasp
+  double squeeze_depth =
+      0.01;  // m: contact points pushed this far into the object along its normal
+  double squeeze_contact_distance = 0.005;  // m: links nearer than this to the object are squeezed
+  double squeeze_time = 0.1;                // s, grasp → squeeze targets
+  double settle_time = 0.3;                 // s, holding the squeeze before the pull begins
+
+  // The test.
+  double pull_acceleration = 9.8;  // m/s²: the pull is object mass × this
+  double test_time = 100.0 / 60;   // s per direction (DexGraspNet: 100 steps of 1/60 s)
+  // "contact": passes when hand and object touch at the end (DexGraspNet's
+  // rule, which also passes an object caught loosely between the fingers);
+  // "pose": passes when the object stays within max_translation / max_rotation;
+  // "contact+pose": both.
+  std::string success_rule = "contact";
+  double max_translation = 0.05;  // m
+  double max_rotation_deg = 15;   // degrees
+  // m; > 0: fail up front when deeper. DexGraspNet calls a grasp valid only
+  // when it also has a small penetration energy; 5 mm is our reading of that.
+  double max_start_penetration = 0.005;
+  bool stop_when_decided = false;  // end a direction as soon as its outcome cannot change
+  double settled_speed = 0.002;    // m/s; with stop_when_decided: a held object this slow for
+  double settled_time = 0.2;       // s counts as held
+
+  // Visits every field with its name, for config I/O: f(name, field&).
+  template <typename F>
+  void ForEachField(F&& f) {
+    f("name", name);
+    f("version", version);
+    f("timestep", timestep);
+    f("object_density", object_density);
+    f("object_mass_kg", object_mass_kg);
+    f("friction", friction);
+    f("contact_solref_timeconst", contact_solref_timeconst);
+    f("contact_solimp_dmin", contact_solimp_dmin);
+    f("solver_iterations", solver_iterations);
+    f("noslip_iterations", noslip_iterations);
+    f("impratio", impratio);
+    f("pregrasp_open_fraction", pregrasp_open_fraction);
+    f("approach_time", approach_time);
+    f("squeeze_depth", squeeze_depth);
+    f("squeeze_contact_distance", squeeze_contact_distance);
+    f("squeeze_time", squeeze_time);
+    f("settle_time", settle_time);
+    f("pull_acceleration", pull_acceleration);
+    f("test_time", test_time);
+    f("success_rule", success_rule);
+    f("max_translation", max_translation);
+    f("max_rotation_deg", max_rotation_deg);
+    f("max_start_penetration", max_start_penetration);
+    f("stop_when_decided", stop_when_decided);
+    f("settled_speed", settled_speed);
+    f("settled_time", settled_time);
+  }
+};
+
+// The named preset; throws gd::InputError for an unknown name, listing the known ones.
+SuccessProtocol SuccessProtocolPreset(const std::string& name);
+std::vector<std::string> SuccessProtocolNames();
+
+// The scene settings the protocol needs (time step, solver, object contact).
+assets::SceneOptions SceneOptionsFor(const SuccessProtocol& protocol,
+                                     const assets::HandControl& control);
+// The object as the protocol weighs it and lets it touch.
+void ApplyToObject(const SuccessProtocol& protocol, assets::SceneObject& object);
+
+// What to test: the grasp, in the world frame with the object at the identity.
+struct GraspToTest {
+  assets::HandState grasp;
+  std::optional<assets::HandState> pregrasp;  // default: opened by pregrasp_open_fraction
+};
+
+struct DirectionOutcome {
+  Eigen::Vector3d direction = Eigen::Vector3d::Zero();  // unit, object frame
+  bool held = false;
+  double squeeze_translation = 0;  // m, how far the approach and squeeze moved the object
+  double squeeze_rotation = 0;     // rad
+  double translation = 0;          // m, object displacement during the pull
+  double rotation = 0;             // rad
+  bool contact_at_end = false;
+  double duration = 0;  // simulated s (less than the full test when stopped early)
+};
+
+enum class GraspVerdict { kHeld, kFailed, kError };
+
+struct SuccessResult {
+  GraspVerdict verdict = GraspVerdict::kError;
+  std::string outcome;  // held | slipped | dropped | penetrating_start | diverged | buffer_full
+  std::string reason;
+  std::vector<DirectionOutcome> directions;  // in test order; fewer when a failure ended the test
+  // Diagnostics at the grasp pose.
+  double penetration_max = 0;  // m, deepest hand–object penetration (FCL, against the triangles)
+  bool self_collision = false;
+  int n_contacts = 0;  // MuJoCo hand–object contacts
+  std::map<std::string, int> contacts_per_link;
+  std::vector<double> squeeze_delta;  // rad, the squeeze added to each hand joint
+  int64_t steps = 0;
+  double sim_seconds = 0;  // wall time in mj_step
+};
+
+// Runs the protocol on one grasp. `d` is scratch data for `scene` (reset here).
+// Never throws for what a grasp can do (diverge, fill buffers): those are
+// kError results with a reason; throws only for inconsistent inputs.
+SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::CompiledScene& scene,
+                              const assets::HandModel& hand, const GraspToTest& grasp,
+                              const ObjectDistance& object_distance, mjData* d);
+
+}  // namespace gd::metrics

@@ -1,0 +1,245 @@
+#include "results/run_store.h"
+
+#include <fmt/format.h>
+#include <sqlite3.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <utility>
+
+#include "results/error.h"
+
+namespace gd::results {
+namespace {
+
+constexpr int kSchemaVersion = 1;
+
+constexpr const char* kCreateSchema = R"sql(
+CREATE TABLE IF NOT EXISTS trials (
+  trial_id    TEXT PRIMARY KEY NOT NULL,
+  config_hash TEXT NOT NULL,
+  benchmark TEXT NOT NULL, split TEXT NOT NULL, hand TEXT NOT NULL,
+  method TEXT NOT NULL, variant TEXT NOT NULL, demos TEXT NOT NULL,
+  object TEXT NOT NULL, task TEXT NOT NULL,
+  grasp_index INTEGER NOT NULL,
+  seed        INTEGER NOT NULL,
+  status      TEXT NOT NULL CHECK (status IN ('success', 'failed', 'error')),
+  outcome     TEXT NOT NULL,
+  reason      TEXT NOT NULL,
+  metrics     TEXT NOT NULL,
+  timings     TEXT NOT NULL,
+  details     TEXT);
+CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);
+)sql";
+
+// Column order shared by the INSERT and the SELECT.
+constexpr const char* kColumns =
+    "trial_id, config_hash, benchmark, split, hand, method, variant, demos, object, task, "
+    "grasp_index, seed, status, outcome, reason, metrics, timings, details";
+
+struct Finalizer {
+  void operator()(sqlite3_stmt* stmt) const { sqlite3_finalize(stmt); }
+};
+using Statement = std::unique_ptr<sqlite3_stmt, Finalizer>;
+
+[[noreturn]] void Fail(const std::filesystem::path& path, sqlite3* db, std::string_view what) {
+  throw ResultsError(fmt::format("{}: {}: {}", path.string(), what, sqlite3_errmsg(db)));
+}
+
+Statement Prepare(const std::filesystem::path& path, sqlite3* db, const std::string& sql) {
+  sqlite3_stmt* stmt = nullptr;
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt, nullptr) != SQLITE_OK) {
+    Fail(path, db, "preparing \"" + sql + "\"");
+  }
+  return Statement(stmt);
+}
+
+// Steps a SELECT: true while a row is ready.
+bool NextRow(const std::filesystem::path& path, sqlite3* db, sqlite3_stmt* stmt) {
+  const int rc = sqlite3_step(stmt);
+  if (rc == SQLITE_ROW) return true;
+  if (rc != SQLITE_DONE) Fail(path, db, "reading");
+  return false;
+}
+
+std::string Text(sqlite3_stmt* stmt, int column) {
+  const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(stmt, column));
+  return text ? std::string(text, sqlite3_column_bytes(stmt, column)) : std::string();
+}
+
+void BindText(sqlite3_stmt* stmt, int index, const std::string& text) {
+  sqlite3_bind_text(stmt, index, text.data(), static_cast<int>(text.size()), SQLITE_TRANSIENT);
+}
+
+std::string NumbersToJson(const std::map<std::string, double>& values, const TrialRecord& record,
+                          std::string_view field) {
+  nlohmann::json object = nlohmann::json::object();
+  for (const auto& [name, value] : values) {
+    // JSON has no NaN or infinity; nlohmann would write null, which reads back
+    // as "not measured" only by accident.
+    if (!std::isfinite(value)) {
+      throw ResultsError(
+          fmt::format("trial {}: {}.{} is {}; store finite values only and leave "
+                      "what was not measured out",
+                      record.trial_id, field, name, value));
+    }
+    object[name] = value;
+  }
+  return object.dump();
+}
+
+std::map<std::string, double> JsonToNumbers(const std::filesystem::path& path,
+                                            const std::string& trial_id, std::string_view column,
+                                            const std::string& text) {
+  const nlohmann::json object = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  std::map<std::string, double> values;
+  bool ok = object.is_object();
+  if (ok) {
+    for (const auto& [name, value] : object.items()) {
+      ok = ok && value.is_number();
+      if (ok) values[name] = value.get<double>();
+    }
+  }
+  if (!ok) {
+    throw ResultsError(fmt::format("{}: trial {}: column {} is not a JSON object of numbers: {}",
+                                   path.string(), trial_id, column, text));
+  }
+  return values;
+}
+
+}  // namespace
+
+void RunStore::Closer::operator()(sqlite3* db) const { sqlite3_close(db); }
+
+RunStore::RunStore(std::filesystem::path path, sqlite3* db) : path_(std::move(path)), db_(db) {}
+
+void RunStore::Exec(const char* sql) const {
+  if (sqlite3_exec(db_.get(), sql, nullptr, nullptr, nullptr) != SQLITE_OK) {
+    Fail(path_, db_.get(), std::string("running \"") + sql + "\"");
+  }
+}
+
+RunStore RunStore::Open(const std::filesystem::path& sqlite_path) {
+  sqlite3* raw = nullptr;
+  const int rc = sqlite3_open_v2(sqlite_path.c_str(), &raw,
+                                 SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+  RunStore store(sqlite_path, raw);
+  if (rc != SQLITE_OK) Fail(sqlite_path, raw, "opening");
+  sqlite3_busy_timeout(raw, 10000);
+  // FULL is the default for a rollback journal, but the crash guarantee rests on it.
+  store.Exec("PRAGMA synchronous = FULL");
+
+  // The first read of the header: a file that is not a database fails here.
+  Statement version_stmt = Prepare(sqlite_path, raw, "PRAGMA user_version");
+  if (!NextRow(sqlite_path, raw, version_stmt.get())) {
+    Fail(sqlite_path, raw, "reading the schema version");
+  }
+  const int version = sqlite3_column_int(version_stmt.get(), 0);
+  version_stmt.reset();
+  if (version == 0) {
+    store.Exec("BEGIN IMMEDIATE");
+    store.Exec(kCreateSchema);
+    store.Exec(fmt::format("PRAGMA user_version = {}", kSchemaVersion).c_str());
+    store.Exec("COMMIT");
+  } else if (version != kSchemaVersion) {
+    throw ResultsError(fmt::format("{}: results store schema version {}, this build reads {}",
+                                   sqlite_path.string(), version, kSchemaVersion));
+  }
+  return store;
+}
+
+void RunStore::PutBatch(const std::vector<TrialRecord>& records) {
+  sqlite3* db = db_.get();
+  Exec("BEGIN IMMEDIATE");
+  try {
+    Statement insert = Prepare(path_, db,
+                               fmt::format("INSERT OR REPLACE INTO trials ({}) VALUES "
+                                           "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                                           kColumns));
+    sqlite3_stmt* stmt = insert.get();
+    for (const TrialRecord& r : records) {
+      int i = 0;
+      for (const std::string* text : {&r.trial_id, &r.config_hash, &r.benchmark, &r.split, &r.hand,
+                                      &r.method, &r.variant, &r.demos, &r.object, &r.task}) {
+        BindText(stmt, ++i, *text);
+      }
+      sqlite3_bind_int(stmt, ++i, r.grasp_index);
+      sqlite3_bind_int64(stmt, ++i, static_cast<int64_t>(r.seed));
+      BindText(stmt, ++i, ToString(r.status));
+      BindText(stmt, ++i, r.outcome);
+      BindText(stmt, ++i, r.reason);
+      BindText(stmt, ++i, NumbersToJson(r.metrics, r, "metrics"));
+      BindText(stmt, ++i, NumbersToJson(r.timings, r, "timings"));
+      // NULL rather than '' keeps json_extract(details, ...) from failing on it.
+      if (r.details_json.empty()) {
+        sqlite3_bind_null(stmt, ++i);
+      } else if (nlohmann::json::accept(r.details_json)) {
+        BindText(stmt, ++i, r.details_json);
+      } else {
+        throw ResultsError("trial " + r.trial_id + ": details_json is not a JSON document");
+      }
+      if (sqlite3_step(stmt) != SQLITE_DONE) Fail(path_, db, "writing trial " + r.trial_id);
+      sqlite3_reset(stmt);
+    }
+    insert.reset();
+    Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+std::set<std::string> RunStore::FinishedIds() const {
+  Statement stmt = Prepare(path_, db_.get(), "SELECT trial_id FROM trials");
+  std::set<std::string> ids;
+  while (NextRow(path_, db_.get(), stmt.get())) ids.insert(Text(stmt.get(), 0));
+  return ids;
+}
+
+std::vector<TrialRecord> RunStore::LoadAll() const {
+  Statement stmt =
+      Prepare(path_, db_.get(), fmt::format("SELECT {} FROM trials ORDER BY trial_id", kColumns));
+  sqlite3_stmt* s = stmt.get();
+  std::vector<TrialRecord> records;
+  while (NextRow(path_, db_.get(), s)) {
+    TrialRecord& r = records.emplace_back();
+    int i = 0;
+    for (std::string* text : {&r.trial_id, &r.config_hash, &r.benchmark, &r.split, &r.hand,
+                              &r.method, &r.variant, &r.demos, &r.object, &r.task}) {
+      *text = Text(s, i++);
+    }
+    r.grasp_index = sqlite3_column_int(s, i++);
+    r.seed = static_cast<uint64_t>(sqlite3_column_int64(s, i++));
+    r.status = ParseTrialStatus(Text(s, i++));
+    r.outcome = Text(s, i++);
+    r.reason = Text(s, i++);
+    r.metrics = JsonToNumbers(path_, r.trial_id, "metrics", Text(s, i++));
+    r.timings = JsonToNumbers(path_, r.trial_id, "timings", Text(s, i++));
+    r.details_json = Text(s, i++);
+  }
+  return records;
+}
+
+void RunStore::SetMeta(const std::string& key, const std::string& value) {
+  Statement stmt =
+      Prepare(path_, db_.get(), "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
+  BindText(stmt.get(), 1, key);
+  BindText(stmt.get(), 2, value);
+  if (sqlite3_step(stmt.get()) != SQLITE_DONE) Fail(path_, db_.get(), "writing meta " + key);
+}
+
+std::optional<std::string> RunStore::GetMeta(const std::string& key) const {
+  Statement stmt = Prepare(path_, db_.get(), "SELECT value FROM meta WHERE key = ?");
+  BindText(stmt.get(), 1, key);
+  if (!NextRow(path_, db_.get(), stmt.get())) return std::nullopt;
+  return Text(stmt.get(), 0);
+}
+
+std::map<std::string, std::string> RunStore::AllMeta() const {
+  Statement stmt = Prepare(path_, db_.get(), "SELECT key, value FROM meta");
+  std::map<std::string, std::string> meta;
+  while (NextRow(path_, db_.get(), stmt.get())) meta[Text(stmt.get(), 0)] = Text(stmt.get(), 1);
+  return meta;
+}
+
+}  // namespace gd::results

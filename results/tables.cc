@@ -1,0 +1,254 @@
+#include "results/tables.h"
+
+#include <fmt/format.h>
+
+#include <map>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "results/error.h"
+
+namespace gd::results {
+namespace {
+
+using Json = nlohmann::ordered_json;
+using Column = std::pair<std::string, std::string>;  // (benchmark, split)
+
+// A row's grouping keys are the fields before "n" (Summarize writes them first).
+std::vector<std::string> GroupKeys(const Json& row) {
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : row.items()) {
+    if (key == "n") break;
+    keys.push_back(key);
+  }
+  return keys;
+}
+
+// A field of a row, null when absent: summaries may come from older or hand-edited files.
+Json Value(const Json& row, const std::string& key) {
+  return row.contains(key) ? row[key] : Json(nullptr);
+}
+
+std::string Field(const Json& row, const std::string& key) {
+  return row.contains(key) ? row[key].get<std::string>() : std::string();
+}
+
+std::string Label(const Json& row) {
+  std::string label = Field(row, "method");
+  const std::string variant = Field(row, "variant");
+  if (!variant.empty() && variant != "full") label += ", " + variant;
+  for (const std::string& key : GroupKeys(row)) {
+    if (key == "benchmark" || key == "split" || key == "hand" || key == "method" ||
+        key == "variant" || Field(row, key).empty()) {
+      continue;
+    }
+    label += ", " + key + "=" + Field(row, key);
+  }
+  if (const std::string hand = Field(row, "hand"); !hand.empty()) label += " (" + hand + ")";
+  return label;
+}
+
+// The md/tex layout: methods down, (benchmark, split) column groups across.
+struct Grid {
+  struct Line {
+    std::string label;
+    std::map<Column, const Json*> cells;
+  };
+  std::set<Column> columns;
+  std::set<std::string> benchmarks;
+  std::map<std::vector<std::string>, Line> lines;  // by the row's other grouping keys
+
+  explicit Grid(const Json& rows) {
+    for (const Json& row : rows) {
+      const Column column{Field(row, "benchmark"), Field(row, "split")};
+      std::vector<std::string> identity;
+      for (const std::string& key : GroupKeys(row)) {
+        if (key != "benchmark" && key != "split") identity.push_back(Field(row, key));
+      }
+      Line& line = lines[identity];
+      line.label = Label(row);
+      line.cells[column] = &row;
+      columns.insert(column);
+      benchmarks.insert(column.first);
+    }
+  }
+
+  std::string Title(const Column& column) const {
+    if (benchmarks.size() < 2) return column.second;
+    return column.second.empty() ? column.first : column.first + "/" + column.second;
+  }
+  // One column group without a name needs no group header.
+  bool Unnamed() const { return columns.size() == 1 && Title(*columns.begin()).empty(); }
+};
+
+// The three cells of a (method, split): Success, PIA, Intent; `dash` (the
+// format's en dash) for null and between the interval's bounds.
+std::vector<std::string> Cells(const Json* row, std::string_view dash) {
+  std::vector<std::string> cells(3, std::string(dash));
+  if (!row) return cells;
+  auto percent = [](const Json& v) { return fmt::format("{:.1f}", 100 * v.get<double>()); };
+  const Json success = Value(*row, "success"), ci = Value(*row, "success_ci95"),
+             pia = Value(*row, "pia"), intent = Value(*row, "intent");
+  if (!success.is_null()) {
+    cells[0] = ci.is_array() && ci.size() == 2 ? fmt::format("{} ({}{}{})", percent(success),
+                                                             percent(ci[0]), dash, percent(ci[1]))
+                                               : percent(success);
+  }
+  if (!pia.is_null()) cells[1] = percent(pia);
+  if (!intent.is_null()) cells[2] = fmt::format("{:.2f}", intent.get<double>());
+  return cells;
+}
+
+std::string EscapeMarkdown(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string EscapeLatex(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
+        out += '\\';
+        out += c;
+        break;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string Markdown(const Grid& grid) {
+  std::string header = "| Method |", rule = "| :--- |";
+  for (const Column& column : grid.columns) {
+    const std::string title = EscapeMarkdown(grid.Title(column));
+    for (const char* metric : {"Success", "PIA", "Intent"}) {
+      header +=
+          title.empty() ? fmt::format(" {} |", metric) : fmt::format(" {} ({}) |", metric, title);
+      rule += " ---: |";
+    }
+  }
+  std::string out = header + "\n" + rule + "\n";
+  for (const auto& [identity, line] : grid.lines) {
+    out += "| " + EscapeMarkdown(line.label) + " |";
+    for (const Column& column : grid.columns) {
+      const auto it = line.cells.find(column);
+      for (const std::string& cell : Cells(it == line.cells.end() ? nullptr : it->second, "–")) {
+        out += " " + cell + " |";
+      }
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+std::string Latex(const Grid& grid) {
+  std::string spec = "l";
+  for (size_t i = 0; i < grid.columns.size(); ++i) spec += "ccc";
+  std::string out = "\\begin{tabular}{" + spec + "}\n\\toprule\n";
+  if (!grid.Unnamed()) {
+    std::string groups, rules;
+    int first = 2;
+    for (const Column& column : grid.columns) {
+      groups += fmt::format(" & \\multicolumn{{3}}{{c}}{{{}}}", EscapeLatex(grid.Title(column)));
+      rules += fmt::format("{}\\cmidrule(lr){{{}-{}}}", rules.empty() ? "" : " ", first, first + 2);
+      first += 3;
+    }
+    out += groups + " \\\\\n" + rules + "\n";
+  }
+  out += "Method";
+  for (size_t i = 0; i < grid.columns.size(); ++i) out += " & Success & PIA & Intent";
+  out += " \\\\\n\\midrule\n";
+  for (const auto& [identity, line] : grid.lines) {
+    out += EscapeLatex(line.label);
+    for (const Column& column : grid.columns) {
+      const auto it = line.cells.find(column);
+      for (const std::string& cell : Cells(it == line.cells.end() ? nullptr : it->second, "--")) {
+        out += " & " + cell;
+      }
+    }
+    out += " \\\\\n";
+  }
+  return out + "\\bottomrule\n\\end{tabular}\n";
+}
+
+std::string CsvField(const std::string& text) {
+  if (text.find_first_of(",\"\n\r") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string Csv(const Json& rows) {
+  const std::vector<std::string> keys =
+      rows.empty() ? std::vector<std::string>() : GroupKeys(rows[0]);
+  std::vector<std::string> header = keys;
+  for (const char* name : {"n", "n_failed", "success", "success_ci95_lo", "success_ci95_hi", "pia",
+                           "intent", "penetration_max_mm"}) {
+    header.push_back(name);
+  }
+  std::string out = fmt::format("{}\n", fmt::join(header, ","));
+  auto number = [](const Json& v) { return v.is_null() ? std::string() : v.dump(); };
+  for (const Json& row : rows) {
+    std::vector<std::string> fields;
+    for (const std::string& key : keys) fields.push_back(CsvField(Field(row, key)));
+    const Json ci = Value(row, "success_ci95");
+    const bool has_ci = ci.is_array() && ci.size() == 2;
+    for (const Json& v :
+         {Value(row, "n"), Value(row, "n_failed"), Value(row, "success"),
+          has_ci ? ci[0] : Json(nullptr), has_ci ? ci[1] : Json(nullptr), Value(row, "pia"),
+          Value(row, "intent"), Value(row, "penetration_max_mm")}) {
+      fields.push_back(number(v));
+    }
+    out += fmt::format("{}\n", fmt::join(fields, ","));
+  }
+  return out;
+}
+
+}  // namespace
+
+TableFormat ParseTableFormat(std::string_view text) {
+  if (text == "md") return TableFormat::kMarkdown;
+  if (text == "tex") return TableFormat::kLatex;
+  if (text == "csv") return TableFormat::kCsv;
+  if (text == "json") return TableFormat::kJson;
+  throw ResultsError("table format '" + std::string(text) + "' is not one of md, tex, csv, json");
+}
+
+std::string FormatTable(const nlohmann::ordered_json& summary, TableFormat format) {
+  if (!summary.contains("rows") || !summary["rows"].is_array()) {
+    throw ResultsError("summary has no \"rows\" array");
+  }
+  const Json& rows = summary["rows"];
+  switch (format) {
+    case TableFormat::kMarkdown:
+      return Markdown(Grid(rows));
+    case TableFormat::kLatex:
+      return Latex(Grid(rows));
+    case TableFormat::kCsv:
+      return Csv(rows);
+    case TableFormat::kJson:
+      return rows.dump(2) + "\n";
+  }
+  throw ResultsError("TableFormat " + std::to_string(static_cast<int>(format)) + " has no writer");
+}
+
+}  // namespace gd::results

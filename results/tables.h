@@ -1,0 +1,31 @@
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+
+namespace gd::results {
+
+enum class TableFormat { kMarkdown, kLatex, kCsv, kJson };
+
+// "md", "tex", "csv", "json"; throws ResultsError naming the text otherwise.
+TableFormat ParseTableFormat(std::string_view text);
+
+// A summary (see Summarize) as a table shaped like the seed paper's:
+//  - md, tex: one line per method, labelled "method[, variant][, key=value] (hand)"
+//    from the row's grouping keys other than benchmark and split (variant left
+//    out when "full" or empty, other keys when empty); for each split (prefixed
+//    "benchmark/" when there are several benchmarks) the columns Success, PIA,
+//    Intent. Success and PIA are percentages with one decimal, Success with its
+//    95 % interval, "71.3 (65.0–76.0)"; Intent is the 1-5 mean with two
+//    decimals; a null or missing value is "–" ("--" in LaTeX). LaTeX is a
+//    booktabs tabular with one \cmidrule per split.
+//  - csv: a header line, then one line per summary row: its grouping keys, n,
+//    n_failed, success, success_ci95_lo, success_ci95_hi, pia, intent,
+//    penetration_max_mm as plain numbers (fractions), empty for null.
+//  - json: the rows array.
+// No format shows seconds_per_trial, so tables of equal runs are equal text.
+// Throws ResultsError when `summary` has no rows array.
+std::string FormatTable(const nlohmann::ordered_json& summary, TableFormat format);
+
+}  // namespace gd::results

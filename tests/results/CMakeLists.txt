@@ -1,0 +1,1 @@
+gd_add_test_suite(results DEPS SQLite::SQLite3)
