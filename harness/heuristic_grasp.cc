@@ -128,7 +128,7 @@ class SearchScene {
     for (size_t i = 0; i < scene_.layout.object_geoms.size(); ++i)
       geom_surface_[scene_.layout.object_geoms[i]] = piece_surface_[i];
     distance_.assign(m->nbody, {kInf, kInf, kInf});
-    part_normal_.assign(m->nbody, Vector3d::Zero());
+    part_point_.assign(m->nbody, Vector3d::Zero());
 
     for (size_t j = 0; j < hand.joints.size(); ++j)
       joint_id_.push_back(assets::JointId(m, hand.joints[j].name));
@@ -187,7 +187,6 @@ class SearchScene {
     }
     mj_collision(m, data_.get());
     for (auto& d : distance_) d = {kInf, kInf, kInf};
-    std::fill(part_normal_.begin(), part_normal_.end(), Vector3d::Zero());
     for (int i = 0; i < data_->ncon; ++i) {
       const mjContact& c = data_->contact[i];
       int hand_geom = c.geom1, object_geom = c.geom2;
@@ -198,11 +197,7 @@ class SearchScene {
       double& d = distance_[body][surface];
       if (c.dist >= d) continue;
       d = c.dist;
-      if (surface == kPart) {
-        // MuJoCo's normal points from geom1 to geom2; ours out of the part.
-        part_normal_[body] = Vector3d(c.frame[0], c.frame[1], c.frame[2]);
-        if (c.geom2 == hand_geom) part_normal_[body] *= -1;
-      }
+      if (surface == kPart) part_point_[body] = Vector3d(c.pos[0], c.pos[1], c.pos[2]);
     }
     if (table_z_ > -kInf) {
       for (int g : scene_.layout.hand_geoms) {
@@ -213,8 +208,9 @@ class SearchScene {
   }
 
   double Distance(int body, Surface surface) const { return distance_[body][surface]; }
-  // The outward normal of the task part where `body` comes nearest it (zero beyond the margin).
-  const Vector3d& PartNormal(int body) const { return part_normal_[body]; }
+  // Where `body` comes nearest the task part (MuJoCo's contact point), when
+  // Distance(body, kPart) is finite.
+  const Vector3d& PartPoint(int body) const { return part_point_[body]; }
   double Distance(int body) const {
     return std::min({distance_[body][kPart], distance_[body][kOther], distance_[body][kTable]});
   }
@@ -281,7 +277,7 @@ class SearchScene {
   std::vector<int> geom_surface_;  // per model geom: its Surface, -1 for hand geoms
   std::vector<bool> hand_body_;
   std::vector<std::array<double, kNumSurfaces>> distance_;
-  std::vector<Vector3d> part_normal_;
+  std::vector<Vector3d> part_point_;
   std::vector<int> joint_id_;
   std::vector<Coupling> couplings_;
   double margin_ = -1;
@@ -292,6 +288,12 @@ struct ClosingJoint {
   int joint = -1;  // HandModel::joints index
   double direction = 1;
   std::vector<bool> moves_body;  // per model body, through the couplings too
+};
+
+struct ClosingPlan {
+  std::vector<ClosingJoint> fingers;  // stage 1, with fixed directions
+  std::vector<ClosingJoint> thumb;    // stage 2: the joints that move the thumb alone
+  int thumb_tip = -1;                 // HandModel::fingertips index, -1 without a thumb
 };
 
 Vector3d TipPosition(const mjData* d, int body, const Vector3d& p_BT) {
@@ -305,8 +307,8 @@ Vector3d TipPosition(const mjData* d, int body, const Vector3d& p_BT) {
 // fingertip mostly along that tip's closing direction (dexterous: +z_G, out of
 // the palm; jaw: toward the pinch point) and by at least a fifth of the most
 // any joint moves that tip, which leaves out abduction and small twists.
-std::vector<ClosingJoint> FindClosingJoints(SearchScene& search, const assets::HandModel& hand,
-                                            const std::vector<double>& q_open, bool jaw) {
+ClosingPlan FindClosingJoints(SearchScene& search, const assets::HandModel& hand,
+                              const std::vector<double>& q_open, bool jaw) {
   const mjModel* m = search.model();
   const int num_joints = static_cast<int>(hand.joints.size());
   const int num_tips = static_cast<int>(hand.fingertips.size());
@@ -361,9 +363,21 @@ std::vector<ClosingJoint> FindClosingJoints(SearchScene& search, const assets::H
     }
   }
 
-  std::vector<ClosingJoint> closing;
+  ClosingPlan plan;
+  for (int t = 0; t < num_tips && !jaw; ++t)
+    if (hand.fingertips[t].finger == "thumb") plan.thumb_tip = t;
+  const std::vector<int>& tip_body = search.scene().layout.fingertip_body;
   for (int j = 0; j < num_joints; ++j) {
     if (dependent[j]) continue;
+    if (plan.thumb_tip >= 0 && moves[j][tip_body[plan.thumb_tip]]) {
+      bool thumb_alone = true;
+      for (int t = 0; t < num_tips; ++t)
+        if (t != plan.thumb_tip && moves[j][tip_body[t]]) thumb_alone = false;
+      if (thumb_alone) {
+        plan.thumb.push_back({j, 1, moves[j]});
+        continue;
+      }
+    }
     double toward = 0;
     for (int t = 0; t < num_tips; ++t) {
       const Vector3d& v = velocity[j][t];
@@ -371,41 +385,43 @@ std::vector<ClosingJoint> FindClosingJoints(SearchScene& search, const assets::H
       if (v.norm() >= 0.2 * fastest[t] && v.norm() > 0 && std::abs(v.dot(n)) >= 0.5 * v.norm())
         toward += v.dot(n);
     }
-    if (toward == 0) continue;
-    ClosingJoint c;
-    c.joint = j;
-    c.direction = toward > 0 ? 1 : -1;
-    c.moves_body = moves[j];
-    closing.push_back(std::move(c));
+    if (toward != 0) plan.fingers.push_back({j, toward > 0 ? 1.0 : -1.0, moves[j]});
   }
-  return closing;
+  return plan;
 }
 
-// Closes the hand from `q` at X_OR (see the header, step 3).
-std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
-                          const Isometry3d& X_OR, std::vector<double> q,
-                          const std::vector<ClosingJoint>& closing,
-                          const HeuristicGraspOptions& options) {
+// Steps `joints` from `q` at X_OR until they touch (see the header, step 3).
+// `directions(q)` gives each joint's way to move at q: +1, -1, or 0 to hold it
+// this iteration; a joint whose way flips overshot, so its step halves.
+template <typename Directions>
+std::vector<double> StepUntilContact(SearchScene& search, const assets::HandModel& hand,
+                                     const Isometry3d& X_OR, std::vector<double> q,
+                                     const std::vector<ClosingJoint>& joints,
+                                     Directions directions, const HeuristicGraspOptions& options) {
   const mjModel* m = search.model();
-  const size_t n = closing.size();
-  std::vector<double> step(n, options.closing_step);
+  const size_t n = joints.size();
+  std::vector<double> step(n, options.closing_step), last(n, 0);
   std::vector<bool> active(n, true);
-  auto limit = [&](size_t i) {
-    const assets::HandJoint& joint = hand.joints[closing[i].joint];
-    return closing[i].direction > 0 ? (joint.limited ? joint.upper : kInf)
-                                    : (joint.limited ? joint.lower : -kInf);
-  };
-  while (std::find(active.begin(), active.end(), true) != active.end()) {
+  while (true) {
+    const std::vector<double> way = directions(q);
     const std::vector<double> previous = q;
     std::vector<bool> moved(n, false);
     for (size_t i = 0; i < n; ++i) {
-      if (!active[i]) continue;
-      double& value = q[closing[i].joint];
-      const double target = value + closing[i].direction * step[i];
-      value = closing[i].direction > 0 ? std::min(target, limit(i)) : std::max(target, limit(i));
-      moved[i] = value != previous[closing[i].joint];
-      if (!moved[i]) active[i] = false;
+      if (!active[i] || way[i] == 0) continue;
+      if (last[i] != 0 && way[i] != last[i]) step[i] /= 2;
+      last[i] = way[i];
+      if (step[i] < options.min_closing_step) {
+        active[i] = false;
+        continue;
+      }
+      const assets::HandJoint& joint = hand.joints[joints[i].joint];
+      double& value = q[joints[i].joint];
+      value += way[i] * step[i];
+      if (joint.limited) value = std::clamp(value, joint.lower, joint.upper);
+      moved[i] = value != previous[joints[i].joint];
+      if (!moved[i]) active[i] = false;  // at its limit
     }
+    if (std::find(moved.begin(), moved.end(), true) == moved.end()) break;
     // Undo the steps that sank a link, until none does.
     while (true) {
       search.Pose(X_OR, search.Coupled(q));
@@ -421,9 +437,9 @@ std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
       for (size_t i = 0; i < n; ++i) {
         if (!moved[i]) continue;
         bool hits = false;
-        for (int b = 0; b < m->nbody && !hits; ++b) hits = sunk[b] && closing[i].moves_body[b];
+        for (int b = 0; b < m->nbody && !hits; ++b) hits = sunk[b] && joints[i].moves_body[b];
         if (!hits) continue;
-        q[closing[i].joint] = previous[closing[i].joint];
+        q[joints[i].joint] = previous[joints[i].joint];
         moved[i] = false;
         step[i] /= 2;
         if (step[i] < options.min_closing_step) active[i] = false;
@@ -431,9 +447,50 @@ std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
       }
       if (!undone) break;  // sunk before this step: nothing here can fix it
     }
-    for (size_t i = 0; i < n; ++i)
-      if (moved[i] && q[closing[i].joint] == limit(i)) active[i] = false;
   }
+  return q;
+}
+
+// Stage 1 closes the fingers along their fixed closing directions; stage 2
+// moves the thumb's joints down the gradient of its tip's distance to the
+// part's centroid (by finite differences at each step), so it comes at the
+// part from its own side: opposition, whatever way the thumb's joints turn.
+std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
+                          const Isometry3d& X_OR, const std::vector<double>& q_open,
+                          const ClosingPlan& plan, const Vector3d& target_O,
+                          const HeuristicGraspOptions& options) {
+  std::vector<double> q = StepUntilContact(
+      search, hand, X_OR, q_open, plan.fingers,
+      [&](const std::vector<double>&) {
+        std::vector<double> way;
+        for (const ClosingJoint& joint : plan.fingers) way.push_back(joint.direction);
+        return way;
+      },
+      options);
+  if (plan.thumb_tip < 0) return search.Coupled(q);
+  const int body = search.scene().layout.fingertip_body[plan.thumb_tip];
+  const Vector3d& p_BT = hand.fingertips[plan.thumb_tip].p_BT;
+  auto distance = [&](const std::vector<double>& at) {
+    search.Pose(X_OR, search.Coupled(at));
+    return (TipPosition(search.data(), body, p_BT) - target_O).norm();
+  };
+  q = StepUntilContact(
+      search, hand, X_OR, q, plan.thumb,
+      [&](const std::vector<double>& at) {
+        constexpr double kDelta = 1e-4;
+        const double here = distance(at);
+        std::vector<double> way;
+        for (const ClosingJoint& joint : plan.thumb) {
+          std::vector<double> nudged = at;
+          const assets::HandJoint& limits = hand.joints[joint.joint];
+          const double delta = limits.limited && at[joint.joint] + kDelta > limits.upper ? -kDelta : kDelta;
+          nudged[joint.joint] += delta;
+          const double slope = (distance(nudged) - here) / delta;  // m/rad
+          way.push_back(std::abs(slope) < 1e-4 ? 0.0 : (slope > 0 ? -1.0 : 1.0));
+        }
+        return way;
+      },
+      options);
   return search.Coupled(q);
 }
 
@@ -442,6 +499,7 @@ struct GraspPose {
   Vector3d approach = Vector3d::Zero();
   Matrix3d R_OG = Matrix3d::Identity();
   Vector3d p_OG = Vector3d::Zero();  // G's origin aimed at, at the part's centroid depth
+  Vector3d wrap_axis = Vector3d::UnitX();  // w: what the fingers curl around (jaw: close across)
   double width = 0;  // m, the part across the fingers' wrap (jaw: closing) direction
 };
 
@@ -457,12 +515,20 @@ struct Attempt {
   double width = 0;
 };
 
-// Whether two of the contact normals (out of the part) are more than 90°
-// apart: fingertips pressing from opposite sides, not all from one.
-bool Opposed(const std::vector<Vector3d>& normals) {
-  for (size_t i = 0; i < normals.size(); ++i)
+// Whether two fingertip contacts lie more than 90° apart around the wrap axis
+// (through `centre`): they press from opposite sides, not all from one.
+// (Contact normals would say it more directly, but MuJoCo's convex collision
+// reports the thin direction of a blade as the normal at its edges.)
+bool Opposed(const std::vector<Vector3d>& contacts_O, const Vector3d& centre,
+             const Vector3d& axis) {
+  std::vector<Vector3d> offsets;
+  for (const Vector3d& p : contacts_O) {
+    const Vector3d r = p - centre;
+    offsets.push_back(r - r.dot(axis) * axis);
+  }
+  for (size_t i = 0; i < offsets.size(); ++i)
     for (size_t j = 0; j < i; ++j)
-      if (normals[i].dot(normals[j]) < 0) return true;
+      if (offsets[i].dot(offsets[j]) < 0) return true;
   return false;
 }
 
@@ -584,7 +650,7 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
   const assets::SceneLayout& layout = search.scene().layout;
   const std::vector<double> q_open = OpenConfiguration(hand);
   const std::vector<double> q_open_coupled = search.Coupled(q_open);
-  const std::vector<ClosingJoint> closing = FindClosingJoints(search, hand, q_open, jaw);
+  const ClosingPlan closing = FindClosingJoints(search, hand, q_open, jaw);
   const Isometry3d X_GR = hand.X_RG.inverse();
 
   // How far the open hand reaches from G, the fingers' reach along +x_G, and
@@ -622,6 +688,7 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
     if (jaw) {
       GraspPose pose;
       pose.approach = a;
+      pose.wrap_axis = w;
       pose.R_OG << w, across, a;  // x along the part, y closing across it
       const auto [lo, hi] = Extent(part.points, across);
       pose.width = hi - lo;
@@ -635,6 +702,7 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
       for (double shift : options.finger_shifts) {
         GraspPose pose;
         pose.approach = a;
+        pose.wrap_axis = w;
         pose.R_OG << x, a.cross(x), a;
         pose.width = hi - lo;
         pose.p_OG = part.centroid - shift * reach * x;
@@ -660,21 +728,32 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
       attempt.q = q_open_coupled;
       attempt.feasible = stop.has_value();
       if (attempt.feasible) {
-        attempt.q = Close(search, hand, attempt.X_OR, q_open, closing, options);
+        attempt.q = Close(search, hand, attempt.X_OR, q_open, closing, part.centroid, options);
         search.Pose(attempt.X_OR, attempt.q);
         search.Collide(std::max(options.touch_distance, options.other_part_clearance));
-        std::vector<Vector3d> normals;
+        std::vector<Vector3d> tips_on_part;
         for (int body : layout.fingertip_body) {
           const double on_part = search.Distance(body, kPart);
           const double on_other = search.Distance(body, kOther);
           if (on_part <= options.touch_distance && on_part <= on_other) {
-            ++attempt.tips_on_part;
-            normals.push_back(search.PartNormal(body));
+            tips_on_part.push_back(search.PartPoint(body));
           } else if (on_other <= options.other_part_clearance) {
             ++attempt.tips_near_other;
           }
         }
-        attempt.opposed = Opposed(normals);
+        attempt.tips_on_part = static_cast<int>(tips_on_part.size());
+        if (getenv("GD_HEUR_DEBUG3")) {
+          fprintf(stderr, "attempt %zu pose %zu a(%.2f %.2f %.2f) x(%.2f %.2f %.2f):", attempts.size(), i, pose.approach.x(), pose.approach.y(), pose.approach.z(), pose.R_OG(0,0), pose.R_OG(1,0), pose.R_OG(2,0));
+          for (size_t t = 0; t < hand.fingertips.size(); ++t) {
+            const Vector3d pg = (attempt.X_OR * hand.X_RG).inverse() * TipPosition(search.data(), layout.fingertip_body[t], hand.fingertips[t].p_BT);
+            const Vector3d cg = (attempt.X_OR * hand.X_RG).inverse() * part.centroid;
+            fprintf(stderr, " %s(%.3f %.3f %.3f | d %.3f)", hand.fingertips[t].finger.c_str(), pg.x()-cg.x(), pg.y()-cg.y(), pg.z()-cg.z(), search.Distance(layout.fingertip_body[t]));
+          }
+          fprintf(stderr, "\n   q:");
+          for (double v : attempt.q) fprintf(stderr, " %.2f", v);
+          fprintf(stderr, "\n");
+        }
+        attempt.opposed = Opposed(tips_on_part, part.centroid, pose.wrap_axis);
         attempt.palm_on_part =
             search.Distance(layout.hand_root_body, kPart) <= options.touch_distance;
       }
@@ -711,6 +790,7 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
   result.approach_O = poses[chosen.pose].approach;
   result.X_OR = chosen.X_OR;
   result.q = chosen.q;
+  result.opposed = chosen.opposed;
   result.X_OR_pregrasp = result.X_OR;
   result.X_OR_pregrasp.pretranslate(-options.pregrasp_distance * result.approach_O);
   result.q_pregrasp = q_open_coupled;

@@ -79,6 +79,9 @@ struct HeuristicGraspResult {
   std::vector<bool> fingertip_on_part;     // in contact, and nearer the task part than any other
   int num_fingertips_in_contact = 0;
   int num_fingertips_on_part = 0;
+  // Two fingertips touch the part from opposite sides: their contact points
+  // lie more than 90° apart around the wrap axis through the part's centroid.
+  bool opposed = false;
   double max_penetration = 0;  // m, deepest hand geom inside the object (0 when none)
   int num_candidates = 0;      // approaches evaluated (after rejecting rising ones)
   int chosen_candidate = -1;

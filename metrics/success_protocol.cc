@@ -191,6 +191,14 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     throw InputError("the success protocol needs a free object and a mocap-mounted hand");
   }
   SuccessResult result;
+  const Eigen::Matrix4d X = grasp.grasp.X_WR.matrix();
+  const bool finite = X.allFinite() && std::all_of(grasp.grasp.q.begin(), grasp.grasp.q.end(),
+                                                   [](double q) { return std::isfinite(q); });
+  if (!finite) {
+    result.outcome = "invalid_input";
+    result.reason = "the grasp has a non-finite pose or joint value";
+    return result;
+  }
 
   // Diagnostics at the grasp pose.
   mj_resetData(m, d);
@@ -281,6 +289,10 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
       mj_step(m, d);
       ++result.steps;
       diverged = Warnings(d);
+      if (diverged.empty() &&
+          std::chrono::duration<double>(Clock::now() - wall_start).count() > protocol.timeout) {
+        diverged = "TIMEOUT";
+      }
       return diverged.empty();
     };
     bool ok = true;
@@ -323,11 +335,17 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     if (!ok) {
       result.verdict = GraspVerdict::kError;
       const bool full = diverged.find("FULL") != std::string::npos;
-      result.outcome = full ? "buffer_full" : "diverged";
-      result.reason =
-          fmt::format("MuJoCo warned {} at t = {:.3f} s while pulling along ({:g}, {:g}, {:g}){}",
-                      diverged, d->time, direction.x(), direction.y(), direction.z(),
-                      full ? ": raise njmax/nconmax" : ": the simulation diverged");
+      if (diverged == "TIMEOUT") {
+        result.outcome = "timeout";
+        result.reason = fmt::format(
+            "the grasp took more than {:g} s of wall time (protocol.timeout)", protocol.timeout);
+      } else {
+        result.outcome = full ? "buffer_full" : "diverged";
+        result.reason =
+            fmt::format("MuJoCo warned {} at t = {:.3f} s while pulling along ({:g}, {:g}, {:g}){}",
+                        diverged, d->time, direction.x(), direction.y(), direction.z(),
+                        full ? ": raise njmax/nconmax" : ": the simulation diverged");
+      }
       break;
     }
     object_motion(pull_start, out.translation, out.rotation);

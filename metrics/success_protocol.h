@@ -67,6 +67,7 @@ struct SuccessProtocol {
   bool stop_when_decided = false;  // end a direction as soon as its outcome cannot change
   double settled_speed = 0.002;    // m/s; with stop_when_decided: a held object this slow for
   double settled_time = 0.2;       // s counts as held
+  double timeout = 120;            // s of wall time for one grasp; past it the trial is an error
 
   // Visits every field with its name, for config I/O: f(name, field&).
   template <typename F>
@@ -97,6 +98,7 @@ struct SuccessProtocol {
     f("stop_when_decided", stop_when_decided);
     f("settled_speed", settled_speed);
     f("settled_time", settled_time);
+    f("timeout", timeout);
   }
 };
 
@@ -131,7 +133,8 @@ enum class GraspVerdict { kHeld, kFailed, kError };
 
 struct SuccessResult {
   GraspVerdict verdict = GraspVerdict::kError;
-  std::string outcome;  // held | slipped | dropped | penetrating_start | diverged | buffer_full
+  std::string
+      outcome;  // held | slipped | dropped | penetrating_start | diverged | buffer_full | timeout
   std::string reason;
   std::vector<DirectionOutcome> directions;  // in test order; fewer when a failure ended the test
   // Diagnostics at the grasp pose.

@@ -104,10 +104,10 @@ TEST(HeuristicGraspTest, GraspsTheTaskPartOfEveryMiniObjectWithEveryHand) {
     const bool two_tips = k.tips_near >= 2;
     const bool on_part = k.tips_near > 0 && k.tips_near_on_part == k.tips_near;
     std::printf("[ figure   ] %-12s %-17s %-9s %-7s %-12s tips near %d (on part %d), pen %.1f mm, "
-                "palm %.1f mm, a (%.2f %.2f %.2f)\n",
+                "palm %.1f mm, opposed %d, a (%.2f %.2f %.2f)\n",
                 c.hand.c_str(), c.object.c_str(), c.task.c_str(), c.part.c_str(),
                 gd::harness::ToString(c.grasp.status), k.tips_near, k.tips_near_on_part,
-                1e3 * k.max_penetration, 1e3 * c.grasp.palm_standoff, c.grasp.approach_O.x(),
+                1e3 * k.max_penetration, 1e3 * c.grasp.palm_standoff, c.grasp.opposed, c.grasp.approach_O.x(),
                 c.grasp.approach_O.y(), c.grasp.approach_O.z());
     Figures& f = per_hand[c.hand];
     ++f.n;
