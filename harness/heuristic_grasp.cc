@@ -391,8 +391,9 @@ ClosingPlan FindClosingJoints(SearchScene& search, const assets::HandModel& hand
 }
 
 // Steps `joints` from `q` at X_OR until they touch (see the header, step 3).
-// `directions(q)` gives each joint's way to move at q: +1, -1, or 0 to hold it
-// this iteration; a joint whose way flips overshot, so its step halves.
+// `directions(q, active)` gives each active joint's way to move at q: +1, -1,
+// or 0 to hold it this iteration; a joint whose way flips overshot, so its
+// step halves.
 template <typename Directions>
 std::vector<double> StepUntilContact(SearchScene& search, const assets::HandModel& hand,
                                      const Isometry3d& X_OR, std::vector<double> q,
@@ -403,7 +404,7 @@ std::vector<double> StepUntilContact(SearchScene& search, const assets::HandMode
   std::vector<double> step(n, options.closing_step), last(n, 0);
   std::vector<bool> active(n, true);
   while (true) {
-    const std::vector<double> way = directions(q);
+    const std::vector<double> way = directions(q, active);
     const std::vector<double> previous = q;
     std::vector<bool> moved(n, false);
     for (size_t i = 0; i < n; ++i) {
@@ -461,7 +462,7 @@ std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
                           const HeuristicGraspOptions& options) {
   std::vector<double> q = StepUntilContact(
       search, hand, X_OR, q_open, plan.fingers,
-      [&](const std::vector<double>&) {
+      [&](const std::vector<double>&, const std::vector<bool>&) {
         std::vector<double> way;
         for (const ClosingJoint& joint : plan.fingers) way.push_back(joint.direction);
         return way;
@@ -476,17 +477,19 @@ std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
   };
   q = StepUntilContact(
       search, hand, X_OR, q, plan.thumb,
-      [&](const std::vector<double>& at) {
+      [&](const std::vector<double>& at, const std::vector<bool>& active) {
         constexpr double kDelta = 1e-4;
         const double here = distance(at);
-        std::vector<double> way;
-        for (const ClosingJoint& joint : plan.thumb) {
+        std::vector<double> way(plan.thumb.size(), 0.0);
+        for (size_t i = 0; i < plan.thumb.size(); ++i) {
+          if (!active[i]) continue;
+          const ClosingJoint& joint = plan.thumb[i];
           std::vector<double> nudged = at;
           const assets::HandJoint& limits = hand.joints[joint.joint];
           const double delta = limits.limited && at[joint.joint] + kDelta > limits.upper ? -kDelta : kDelta;
           nudged[joint.joint] += delta;
           const double slope = (distance(nudged) - here) / delta;  // m/rad
-          way.push_back(std::abs(slope) < 1e-4 ? 0.0 : (slope > 0 ? -1.0 : 1.0));
+          if (std::abs(slope) >= 1e-4) way[i] = slope > 0 ? -1.0 : 1.0;
         }
         return way;
       },
@@ -535,7 +538,7 @@ bool Opposed(const std::vector<Vector3d>& contacts_O, const Vector3d& centre,
 // Better first: the ordering of step 4 in the header.
 bool Better(const Attempt& a, int index_a, const Attempt& b, int index_b) {
   auto key = [](const Attempt& c, int index) {
-    return std::make_tuple(!c.feasible, !c.opposed, -c.tips_on_part, c.tips_near_other,
+    return std::make_tuple(!c.feasible, !c.opposed, c.tips_near_other, -c.tips_on_part,
                            !c.palm_on_part, c.width, index);
   };
   return key(a, index_a) < key(b, index_b);
@@ -711,7 +714,44 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
     }
   }
 
-  // Steps 2-3 for each pose: advance the open hand, retreat, close.
+  // Scores a closed hand; returns the fingertips near other parts.
+  auto score = [&](const GraspPose& pose, Attempt& attempt) {
+    search.Pose(attempt.X_OR, attempt.q);
+    search.Collide(std::max(options.touch_distance, options.other_part_clearance));
+    std::vector<Vector3d> contacts;
+    std::vector<int> near_other;
+    for (size_t t = 0; t < hand.fingertips.size(); ++t) {
+      const int body = layout.fingertip_body[t];
+      const double on_part = search.Distance(body, kPart);
+      const double on_other = search.Distance(body, kOther);
+      if (on_part <= options.touch_distance && on_part <= on_other) {
+        contacts.push_back(search.PartPoint(body));
+      } else if (on_other <= options.other_part_clearance) {
+        near_other.push_back(static_cast<int>(t));
+      }
+    }
+    attempt.tips_on_part = static_cast<int>(contacts.size());
+    attempt.tips_near_other = static_cast<int>(near_other.size());
+    attempt.opposed = Opposed(contacts, part.centroid, pose.wrap_axis);
+    attempt.palm_on_part = search.Distance(layout.hand_root_body, kPart) <= options.touch_distance;
+    return near_other;
+  };
+  // The closing joints that move fingertip t and no other.
+  auto joints_of_tip = [&](int t) {
+    std::vector<int> joints;
+    for (const auto* stage : {&closing.fingers, &closing.thumb}) {
+      for (const ClosingJoint& joint : *stage) {
+        bool alone = joint.moves_body[layout.fingertip_body[t]];
+        for (size_t u = 0; u < hand.fingertips.size() && alone; ++u)
+          alone = static_cast<int>(u) == t || !joint.moves_body[layout.fingertip_body[u]];
+        if (alone) joints.push_back(joint.joint);
+      }
+    }
+    return joints;
+  };
+
+  // Steps 2-3 for each pose: advance the open hand, retreat, close; fingers
+  // that end near another part are opened again when that scores better.
   std::vector<Attempt> attempts;
   for (size_t i = 0; i < poses.size(); ++i) {
     const GraspPose& pose = poses[i];
@@ -729,51 +769,20 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
       attempt.feasible = stop.has_value();
       if (attempt.feasible) {
         attempt.q = Close(search, hand, attempt.X_OR, q_open, closing, part.centroid, options);
-        search.Pose(attempt.X_OR, attempt.q);
-        search.Collide(std::max(options.touch_distance, options.other_part_clearance));
-        std::vector<Vector3d> tips_on_part;
-        for (int body : layout.fingertip_body) {
-          const double on_part = search.Distance(body, kPart);
-          const double on_other = search.Distance(body, kOther);
-          if (on_part <= options.touch_distance && on_part <= on_other) {
-            tips_on_part.push_back(search.PartPoint(body));
-          } else if (on_other <= options.other_part_clearance) {
-            ++attempt.tips_near_other;
-          }
+        const std::vector<int> near_other = score(pose, attempt);
+        if (!near_other.empty()) {
+          Attempt released = attempt;
+          for (int t : near_other)
+            for (int j : joints_of_tip(t)) released.q[j] = q_open[j];
+          released.q = search.Coupled(released.q);
+          score(pose, released);
+          if (Better(released, 0, attempt, 0)) attempt = std::move(released);
         }
-        attempt.tips_on_part = static_cast<int>(tips_on_part.size());
-        if (getenv("GD_HEUR_DEBUG3")) {
-          fprintf(stderr, "attempt %zu pose %zu a(%.2f %.2f %.2f) x(%.2f %.2f %.2f):", attempts.size(), i, pose.approach.x(), pose.approach.y(), pose.approach.z(), pose.R_OG(0,0), pose.R_OG(1,0), pose.R_OG(2,0));
-          for (size_t t = 0; t < hand.fingertips.size(); ++t) {
-            const Vector3d pg = (attempt.X_OR * hand.X_RG).inverse() * TipPosition(search.data(), layout.fingertip_body[t], hand.fingertips[t].p_BT);
-            const Vector3d cg = (attempt.X_OR * hand.X_RG).inverse() * part.centroid;
-            fprintf(stderr, " %s(%.3f %.3f %.3f | d %.3f)", hand.fingertips[t].finger.c_str(), pg.x()-cg.x(), pg.y()-cg.y(), pg.z()-cg.z(), search.Distance(layout.fingertip_body[t]));
-          }
-          fprintf(stderr, "\n   q:");
-          for (double v : attempt.q) fprintf(stderr, " %.2f", v);
-          fprintf(stderr, "\n");
-        }
-        attempt.opposed = Opposed(tips_on_part, part.centroid, pose.wrap_axis);
-        attempt.palm_on_part =
-            search.Distance(layout.hand_root_body, kPart) <= options.touch_distance;
       }
       attempts.push_back(std::move(attempt));
       if (!stop) break;  // the other retreats would be the same guess
     }
   }
-  if (getenv("GD_HEUR_DEBUG")) {
-    for (size_t i = 0; i < attempts.size(); ++i) {
-      const Attempt& c = attempts[i];
-      const GraspPose& p = poses[c.pose];
-      fprintf(stderr,
-              "  att %2zu pose %d a(%.2f %.2f %.2f) x(%.2f %.2f %.2f) feas %d part %d other %d "
-              "palm %d w %.3f p(%.3f %.3f %.3f)\n",
-              i, c.pose, p.approach.x(), p.approach.y(), p.approach.z(), p.R_OG(0, 0), p.R_OG(1, 0),
-              p.R_OG(2, 0), c.feasible, c.tips_on_part, c.tips_near_other, c.palm_on_part, c.width,
-              c.X_OR.translation().x(), c.X_OR.translation().y(), c.X_OR.translation().z());
-    }
-  }
-
   HeuristicGraspResult result;
   result.part = target.part;
   result.num_candidates = static_cast<int>(attempts.size());

@@ -38,7 +38,7 @@ struct HeuristicGraspOptions {
   // Each pose is also closed from further back along -a by these (m), for
   // fingers that need room to close (a jaw's pads sweep toward the palm
   // normal as they close, into the table when the pinch point sits low).
-  std::vector<double> retreats = {0.0, 0.01, 0.02};
+  std::vector<double> retreats = {0.0, 0.01, 0.02, 0.04, 0.07};
   double closing_step = 0.1;        // rad (m for slides), first step of each closing joint
   double min_closing_step = 0.002;  // rad; a joint stops when its step falls below this
   double max_penetration = 0.0005;  // m a link may sink into the object while closing

@@ -1,1 +1,1 @@
-gd_add_module(metrics DEPS gd_assets PRIVATE_DEPS fcl fmt::fmt)
+gd_add_module(metrics DEPS gd_assets PRIVATE_DEPS fcl fmt::fmt nlohmann_json::nlohmann_json)
