@@ -292,8 +292,10 @@ struct ClosingJoint {
 
 struct ClosingPlan {
   std::vector<ClosingJoint> fingers;  // stage 1, with fixed directions
-  std::vector<ClosingJoint> thumb;    // stage 2: the joints that move the thumb alone
-  int thumb_tip = -1;                 // HandModel::fingertips index, -1 without a thumb
+  // Stage 2: the joints that move the thumb alone; their direction is chosen
+  // anew at every step.
+  std::vector<ClosingJoint> thumb;
+  int thumb_tip = -1;  // HandModel::fingertips index, -1 without a thumb
 };
 
 Vector3d TipPosition(const mjData* d, int body, const Vector3d& p_BT) {
@@ -397,13 +399,15 @@ ClosingPlan FindClosingJoints(SearchScene& search, const assets::HandModel& hand
 template <typename Directions>
 std::vector<double> StepUntilContact(SearchScene& search, const assets::HandModel& hand,
                                      const Isometry3d& X_OR, std::vector<double> q,
-                                     const std::vector<ClosingJoint>& joints,
-                                     Directions directions, const HeuristicGraspOptions& options) {
+                                     const std::vector<ClosingJoint>& joints, Directions directions,
+                                     const HeuristicGraspOptions& options) {
   const mjModel* m = search.model();
   const size_t n = joints.size();
   std::vector<double> step(n, options.closing_step), last(n, 0);
   std::vector<bool> active(n, true);
-  while (true) {
+  // Limited joints stop at their limits long before; this bounds unlimited ones.
+  constexpr int kMaxIterations = 1000;
+  for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
     const std::vector<double> way = directions(q, active);
     const std::vector<double> previous = q;
     std::vector<bool> moved(n, false);
@@ -486,7 +490,8 @@ std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
           const ClosingJoint& joint = plan.thumb[i];
           std::vector<double> nudged = at;
           const assets::HandJoint& limits = hand.joints[joint.joint];
-          const double delta = limits.limited && at[joint.joint] + kDelta > limits.upper ? -kDelta : kDelta;
+          const double delta =
+              limits.limited && at[joint.joint] + kDelta > limits.upper ? -kDelta : kDelta;
           nudged[joint.joint] += delta;
           const double slope = (distance(nudged) - here) / delta;  // m/rad
           if (std::abs(slope) >= 1e-4) way[i] = slope > 0 ? -1.0 : 1.0;
@@ -501,7 +506,7 @@ std::vector<double> Close(SearchScene& search, const assets::HandModel& hand,
 struct GraspPose {
   Vector3d approach = Vector3d::Zero();
   Matrix3d R_OG = Matrix3d::Identity();
-  Vector3d p_OG = Vector3d::Zero();  // G's origin aimed at, at the part's centroid depth
+  Vector3d p_OG = Vector3d::Zero();        // G's origin aimed at, at the part's centroid depth
   Vector3d wrap_axis = Vector3d::UnitX();  // w: what the fingers curl around (jaw: close across)
   double width = 0;  // m, the part across the fingers' wrap (jaw: closing) direction
 };
@@ -624,6 +629,8 @@ const char* ToString(HeuristicGraspStatus status) {
   switch (status) {
     case HeuristicGraspStatus::kOk:
       return "ok";
+    case HeuristicGraspStatus::kUnopposed:
+      return "unopposed";
     case HeuristicGraspStatus::kFewContacts:
       return "few-contacts";
     case HeuristicGraspStatus::kNoApproach:
@@ -785,7 +792,7 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
   }
   HeuristicGraspResult result;
   result.part = target.part;
-  result.num_candidates = static_cast<int>(attempts.size());
+  result.num_attempts = static_cast<int>(attempts.size());
   if (attempts.empty()) {
     result.reason = "no approach direction that does not rise from below the table";
     result.q = result.q_pregrasp = q_open_coupled;
@@ -795,7 +802,7 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
   for (int i = 1; i < static_cast<int>(attempts.size()); ++i)
     if (Better(attempts[i], i, attempts[best], best)) best = i;
   const Attempt& chosen = attempts[best];
-  result.chosen_candidate = best;
+  result.chosen_attempt = best;
   result.approach_O = poses[chosen.pose].approach;
   result.X_OR = chosen.X_OR;
   result.q = chosen.q;
@@ -841,16 +848,20 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
   if (!chosen.feasible) {
     result.status = HeuristicGraspStatus::kNoApproach;
     result.reason = "every approach starts in collision with the table";
-  } else if (result.num_fingertips_on_part >= wanted) {
+  } else if (result.num_fingertips_on_part >= wanted && result.opposed) {
     result.status = HeuristicGraspStatus::kOk;
+  } else if (result.num_fingertips_on_part >= wanted) {
+    result.status = HeuristicGraspStatus::kUnopposed;
+    result.reason = fmt::format("the {} fingertips on part '{}' all touch it from one side",
+                                result.num_fingertips_on_part, target.part);
   } else {
     result.status = HeuristicGraspStatus::kFewContacts;
     result.reason = fmt::format("{} of {} fingertips touch part '{}'",
                                 result.num_fingertips_on_part, hand.fingertips.size(), target.part);
-    if (jaw && chosen.width > opening) {
-      result.reason += fmt::format(" (it is {:.0f} mm across, the jaw opens {:.0f} mm)",
-                                   1e3 * chosen.width, 1e3 * opening);
-    }
+  }
+  if (result.status != HeuristicGraspStatus::kOk && jaw && chosen.width > opening) {
+    result.reason += fmt::format(" (it is {:.0f} mm across, the jaw opens {:.0f} mm)",
+                                 1e3 * chosen.width, 1e3 * opening);
   }
   return result;
 }

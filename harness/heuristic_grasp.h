@@ -30,15 +30,15 @@ struct HeuristicGraspOptions {
   // direction (-x_G) by these fractions of the open fingers' reach, so that a
   // thin part can lie under the finger bases instead of the palm centre.
   std::vector<double> finger_shifts = {0.0, 0.2, 0.4};
-  // The object rests on a table at its lowest point: no hand geom may go
-  // below it, and no approach may rise (a·z > 0).
+  // Each pose is also closed from further back along -a by these (m): long
+  // fingers need room to curl around a part lying on the table, and a jaw's
+  // pads sweep toward the palm normal as they close.
+  std::vector<double> retreats = {0.0, 0.01, 0.02, 0.04, 0.07};
+  // The object rests on a table at its lowest point (a half-space no hand
+  // geom may enter), and no approach may rise (a·z > 0).
   bool table = true;
   double pregrasp_distance = 0.05;  // m, back along the approach from the grasp
   double approach_gap = 0.001;      // m left between the open hand and what it first meets
-  // Each pose is also closed from further back along -a by these (m), for
-  // fingers that need room to close (a jaw's pads sweep toward the palm
-  // normal as they close, into the table when the pinch point sits low).
-  std::vector<double> retreats = {0.0, 0.01, 0.02, 0.04, 0.07};
   double closing_step = 0.1;        // rad (m for slides), first step of each closing joint
   double min_closing_step = 0.002;  // rad; a joint stops when its step falls below this
   double max_penetration = 0.0005;  // m a link may sink into the object while closing
@@ -48,9 +48,10 @@ struct HeuristicGraspOptions {
 };
 
 enum class HeuristicGraspStatus {
-  kOk,           // at least two fingertips (a jaw: both pads) touch the task part
-  kFewContacts,  // the best attempt touches the part with fewer fingertips
-  kNoApproach,   // every approach starts in collision (the table): the result is a guess
+  kOk,           // two or more fingertips touch the task part, from opposite sides
+  kUnopposed,    // two or more touch it, all from one side (nothing to squeeze against)
+  kFewContacts,  // fewer than two touch it
+  kNoApproach,   // every approach starts in the table, or rises: the result is a guess
 };
 
 const char* ToString(HeuristicGraspStatus status);
@@ -65,16 +66,15 @@ struct HeuristicGraspResult {
   Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
   std::vector<double> q;
   // The pre-grasp: the same orientation, backed off along -approach_O by
-  // pregrasp_distance, fingers open. Moving straight from it to X_OR with the
-  // fingers open meets nothing (the approach search swept that path).
+  // pregrasp_distance, fingers open (q_pregrasp). The straight path from it to
+  // X_OR with the fingers open meets nothing: the approach swept it.
   Eigen::Isometry3d X_OR_pregrasp = Eigen::Isometry3d::Identity();
   std::vector<double> q_pregrasp;
   Eigen::Vector3d approach_O = Eigen::Vector3d::Zero();  // unit, from the hand toward the object
 
-  // Diagnostics, measured with exact signed distances (metrics::ObjectDistance).
-  double palm_standoff =
-      0;  // m: the root body's geoms to the task part (≈ approach_gap when they touch)
-  std::vector<double> fingertip_distance;  // m, per HandModel::fingertips; < 0 inside
+  // Diagnostics, with exact signed distances (metrics::ObjectDistance), m.
+  double palm_standoff = 0;                // the root body's geoms to the task part
+  std::vector<double> fingertip_distance;  // per HandModel::fingertips, to the object; < 0 inside
   std::vector<bool> fingertip_contact;     // distance <= touch_distance
   std::vector<bool> fingertip_on_part;     // in contact, and nearer the task part than any other
   int num_fingertips_in_contact = 0;
@@ -82,40 +82,47 @@ struct HeuristicGraspResult {
   // Two fingertips touch the part from opposite sides: their contact points
   // lie more than 90° apart around the wrap axis through the part's centroid.
   bool opposed = false;
-  double max_penetration = 0;  // m, deepest hand geom inside the object (0 when none)
-  int num_candidates = 0;      // approaches evaluated (after rejecting rising ones)
-  int chosen_candidate = -1;
+  double max_penetration = 0;  // deepest hand geom inside the object (0 when none)
+  int num_attempts = 0;        // (pose, retreat) pairs closed and scored
+  int chosen_attempt = -1;
 };
 
 // A grasp for `hand` on `target.part`, deterministic (the same inputs give
-// bit-identical results).
+// bit-identical results). Kinematic only: MuJoCo supplies forward kinematics
+// and contact distances (mj_collision with the hand geoms' margin raised, so
+// near misses are measured too); nothing is simulated.
 //
 // 1. The part's points (vertices and face centroids of its pieces), their
-//    centroid c and principal axes e1 (longest) to e3. Candidate approaches a
-//    (unit, pointing from the hand toward the object) are num_directions
-//    directions perpendicular to e1, starting straight down when e1 is
-//    horizontal and from the object's outside toward the part when e1 is
-//    vertical (then straight down is added); rising ones are dropped when
-//    `table` is on.
-// 2. For each a, the wrap axis w is e1 (e2 if a is nearly along e1) made
-//    perpendicular to a. The grasp frame G gets +z = a; dexterous hands put
-//    the fingers (+x) across w, both ways round (thumb on either side), so they
-//    curl around the part's cross-section; a jaw closes (+y) across w, centred
-//    on the part's extent along y. G's origin starts on c (dexterous: moved by
-//    each finger_shift) far back along -a, and the open hand advances along a
-//    (conservative advancement on MuJoCo contact distances) until any of its
-//    geoms comes within approach_gap of the object or the table; a jaw stops
-//    earlier when its pinch point reaches c.
-// 3. Closing, as GraspIt's auto-grasp: each independent joint whose finite-
+//    centroid c and principal axes e1 (longest) to e3. Approaches a (unit,
+//    from the hand toward the object) are num_directions directions
+//    perpendicular to e1, starting straight down when e1 is horizontal, and
+//    from the object's outside toward the part when e1 is vertical (then
+//    straight down is added); rising ones are dropped when `table` is on.
+// 2. For each a, the wrap axis w is e1 (e2 when a is nearly along e1) made
+//    perpendicular to a. The grasp frame G gets +z = a; a dexterous hand puts
+//    its fingers (+x) across w, both ways round (thumb on either side), so
+//    they curl around the part's cross-section, with its palm on c or moved
+//    back by each finger_shift; a jaw closes (+y) across w, centred on the
+//    part's extent along y. The open hand starts outside everything (lifted
+//    perpendicular to a when a level approach would start in the table) and
+//    advances along a by conservative advancement until it comes within
+//    approach_gap of the object or the table, or G's origin reaches c's depth.
+// 3. From there and from each retreat back along -a, the hand closes as
+//    GraspIt's auto-grasp does. Stage 1: each independent joint whose finite-
 //    difference fingertip motion at the open pose points mostly toward the
-//    object (dexterous: +z_G; jaw: toward the pinch point) steps toward that
-//    motion; a step that makes a link it moves sink deeper than max_penetration
-//    is undone and halved, and the joint stops below min_closing_step or at its
-//    limit. Joint equalities (a jaw's coupled linkage, URDF mimics) are solved
-//    through their polynomial, so coupled joints follow their driver.
-// 4. The candidate with the most fingertips touching the task part wins; ties
-//    go to fewer fingertips on other parts, a palm on the part, the thinner
-//    cross-section, then candidate order.
+//    object (dexterous: +z_G; jaw: toward the pinch point), by at least a
+//    fifth of the most any joint moves that tip (which leaves out abduction),
+//    steps that way. Stage 2: the thumb's own joints step down the gradient
+//    of the thumb tip's distance to c, so it comes at the part from its side.
+//    A step that sinks a link it moves deeper than max_penetration into the
+//    object or table is undone and halved; a joint stops below
+//    min_closing_step or at its limit. Joint equalities (a jaw's coupled
+//    linkage, URDF mimics) are solved through their polynomials, so coupled
+//    joints follow their drivers. Fingers that end near another part are
+//    opened again when that scores better.
+// 4. The best attempt has opposed fingertips on the part; then the fewest
+//    fingertips near other parts, the most on the part, the palm on the part,
+//    the thinner cross-section, and the earliest attempt, in that order.
 //
 // The open configuration is every joint at the end of its range nearest 0.
 // Throws gd::InputError when the labels do not match the pieces or no piece

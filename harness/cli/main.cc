@@ -11,6 +11,7 @@
 #include "harness/inspect.h"
 #include "harness/runner.h"
 #include "harness/suite.h"
+#include "harness/taskgrasp_eval.h"
 #include "results/error.h"
 #include "results/run_dir.h"
 #include "results/tables.h"
@@ -76,20 +77,27 @@ int main(int argc, char** argv) {
                   "key.path=value, e.g. protocol.test_time=1 hands.0.kp=10");
   add_run_options(run);
 
-  CLI::App* eval = app.add_subcommand("eval", "Evaluate stored grasps: a dataset's own grasps");
+  CLI::App* eval = app.add_subcommand("eval",
+                                      "Evaluate stored grasps: a dataset's own grasps "
+                                      "(dexgraspnet), or a method's predictions (taskgrasp)");
   std::string benchmark = "dexgraspnet", root, hand, protocol = "dexgraspnet", split;
   int grasps_per_object = 0;
+  std::string predictions;
   eval->add_option("--benchmark", benchmark, "Benchmark reader")
-      ->check(CLI::IsMember({"dexgraspnet"}));
-  eval->add_option("--root", root,
-                   "The benchmark's folder (DexGraspNet: with meshdata/ and dataset/)")
+      ->check(CLI::IsMember({"dexgraspnet", "taskgrasp"}));
+  eval->add_option(
+          "--root", root,
+          "The benchmark's folder (DexGraspNet: with meshdata/ and dataset/; TaskGrasp: the "
+          "release's taskgrasp/ folder)")
       ->required();
-  eval->add_option("--hand", hand,
-                   "A built-in hand (allegro, shadow, robotiq-2f85) or a URDF/MJCF file")
-      ->required();
+  eval->add_option(
+      "--hand", hand,
+      "dexgraspnet: a built-in hand (allegro, shadow, robotiq-2f85) or a URDF/MJCF file");
+  eval->add_option("--predictions", predictions, "taskgrasp: the method's predictions, JSON Lines");
   eval->add_option("--protocol", protocol, "Success protocol preset (dexgraspnet, dexgraspbench)");
   eval->add_option("--split", split,
-                   "Split label for the tables (default: the root's folder name)");
+                   "dexgraspnet: a label for tables (default: the root's folder name); taskgrasp: "
+                   "MODE/FOLD, e.g. t/0");
   eval->add_option("--grasps-per-object", grasps_per_object,
                    "Evaluate an evenly spaced subset of each object's grasps");
   std::string asset_root;
@@ -157,7 +165,22 @@ int main(int argc, char** argv) {
     if (run->parsed()) {
       return Run(gd::harness::LoadSuite(suite_path, overrides), run_options);
     }
+    if (eval->parsed() && benchmark == "taskgrasp") {
+      if (predictions.empty() || split.size() != 3 || split[1] != '/' ||
+          std::string("toi").find(split[0]) == std::string::npos ||
+          !std::isdigit(static_cast<unsigned char>(split[2]))) {
+        throw gd::InputError(
+            "eval --benchmark taskgrasp: needs --predictions FILE and --split MODE/FOLD (t/0, o/0, "
+            "i/0)");
+      }
+      gd::harness::TaskGraspEvalRequest request{root,        split[0], split[2] - '0',
+                                                predictions, "",       run_options.out};
+      std::cout << gd::results::FormatTable(gd::harness::RunTaskGraspEval(request),
+                                            gd::results::TableFormat::kMarkdown);
+      return 0;
+    }
     if (eval->parsed()) {
+      if (hand.empty()) throw gd::InputError("eval --benchmark dexgraspnet: needs --hand");
       // The same machinery as `run`, on a suite made from the flags.
       const fs::path root_path = fs::absolute(root);
       std::string yaml = fmt::format(

@@ -17,20 +17,11 @@ using gd::InputError;
 using gd::assets::TaskGraspDataset;
 using gd::assets::TaskGraspSplitPart;
 using gd::assets::TaskGraspStage1Label;
-using gd::testing::Raw;
+using gd::testing::NpyF8;
 using gd::testing::ScratchDir;
 using gd::testing::WriteFile;
 
 // A float64 C-order .npy file, format 1.0, as np.save writes it.
-std::string NpyF8(const std::string& shape, const std::vector<double>& values) {
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': " + shape + ", }";
-  header.append((10 + header.size() + 1 + 63) / 64 * 64 - 10 - header.size() - 1, ' ');
-  header += '\n';
-  std::string out = std::string("\x93NUMPY\x01\x00", 8);
-  out += static_cast<char>(header.size() & 0xff);
-  out += static_cast<char>(header.size() >> 8);
-  return out + header + Raw(values);
-}
 
 std::string Hex(const std::string& hex) {
   std::string out;

@@ -28,19 +28,9 @@ using gd::metrics::RunTaskGraspProtocol;
 using gd::metrics::TaskGraspPoseDistance;
 using gd::metrics::TaskGraspProtocolRequest;
 using gd::metrics::TaskGraspProtocolResult;
-using gd::testing::Raw;
+using gd::testing::NpyF8;
 using gd::testing::ScratchDir;
 using gd::testing::WriteFile;
-
-std::string NpyF8(const std::string& shape, const std::vector<double>& values) {
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': " + shape + ", }";
-  header.append((10 + header.size() + 1 + 63) / 64 * 64 - 10 - header.size() - 1, ' ');
-  header += '\n';
-  std::string out = std::string("\x93NUMPY\x01\x00", 8);
-  out += static_cast<char>(header.size() & 0xff);
-  out += static_cast<char>(header.size() >> 8);
-  return out + header + Raw(values);
-}
 
 std::string Line(const TaskGraspLabel& l) {
   return fmt::format("{}-{}-{}:{}\n", l.object, l.grasp_id, l.task, l.label);
