@@ -249,6 +249,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     record.metrics["n_contacts"] = result.n_contacts;
     record.metrics["self_collision"] = result.self_collision ? 1 : 0;
     record.timings["sim"] = result.sim_seconds;
+    record.timings["mj_step"] = result.step_seconds;
     record.timings["steps"] = static_cast<double>(result.steps);
     details["scale"] = scale;
     details["contacts_per_link"] = result.contacts_per_link;

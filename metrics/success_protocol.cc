@@ -286,7 +286,9 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     out.direction = direction;
     std::string diverged;
     auto step = [&]() -> bool {
+      const Clock::time_point before = Clock::now();
       mj_step(m, d);
+      result.step_seconds += std::chrono::duration<double>(Clock::now() - before).count();
       ++result.steps;
       diverged = Warnings(d);
       if (diverged.empty() &&

@@ -64,10 +64,12 @@ struct SuccessProtocol {
   // m; > 0: fail up front when deeper. DexGraspNet calls a grasp valid only
   // when it also has a small penetration energy; 5 mm is our reading of that.
   double max_start_penetration = 0.005;
-  bool stop_when_decided = false;  // end a direction as soon as its outcome cannot change
-  double settled_speed = 0.002;    // m/s; with stop_when_decided: a held object this slow for
-  double settled_time = 0.2;       // s counts as held
-  double timeout = 120;            // s of wall time for one grasp; past it the trial is an error
+  // End a direction once its outcome is decided: on the 1398 sample grasps,
+  // 99.3 % of verdicts as at full length, 1.5x fewer steps (README).
+  bool stop_when_decided = true;
+  double settled_speed = 0.002;  // m/s; with stop_when_decided: a held object this slow for
+  double settled_time = 0.2;     // s counts as held
+  double timeout = 120;          // s of wall time for one grasp; past it the trial is an error
 
   // Visits every field with its name, for config I/O: f(name, field&).
   template <typename F>
@@ -144,7 +146,8 @@ struct SuccessResult {
   std::map<std::string, int> contacts_per_link;
   std::vector<double> squeeze_delta;  // rad, the squeeze added to each hand joint
   int64_t steps = 0;
-  double sim_seconds = 0;  // wall time in mj_step
+  double sim_seconds = 0;   // wall time of the simulated phase
+  double step_seconds = 0;  // of which inside mj_step: the baseline for the harness's overhead
 };
 
 // Runs the protocol on one grasp. `d` is scratch data for `scene` (reset here).

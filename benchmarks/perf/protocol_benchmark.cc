@@ -1,9 +1,11 @@
-// The success protocol's cost per grasp against bare mj_step on the same
-// model for the same number of steps (target ratio <= 1.15), for the
-// DexGraspNet ShadowHand on the sample mug; and the early-stopping variant.
+// The success protocol's cost per grasp against the bare mj_step time of the
+// same steps on the same model (over_mj_step; target <= 1.15), for the
+// DexGraspNet ShadowHand on the sample mug at scale 0.08, full-length and
+// stopping each direction once decided.
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "assets/dexgraspnet.h"
@@ -41,7 +43,7 @@ void RunProtocol(benchmark::State& state, bool early) {
   if (!fs::is_directory(kData)) return state.SkipWithError("needs ../shared/data");
   const Fixture& f = Load();
   gd::metrics::SuccessProtocol protocol = gd::metrics::SuccessProtocolPreset("dexgraspnet");
-  protocol.stop_when_decided = early;
+  protocol.stop_when_decided = early;  // the preset's default is to stop
   gd::assets::SceneObject object;
   object.pieces = f.object.ScaledPieces(0.08);
   gd::metrics::ApplyToObject(protocol, object);
@@ -50,8 +52,9 @@ void RunProtocol(benchmark::State& state, bool early) {
   const gd::metrics::ObjectDistance distance(object.pieces);
   gd::assets::DataPtr d(mj_makeData(scene->model.get()));
   int64_t steps = 0, grasps = 0, held = 0;
-  double sim_seconds = 0;
+  double sim_seconds = 0, step_seconds = 0, total_seconds = 0;
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     const gd::assets::GraspRecord& g = f.grasps[grasps % f.grasps.size()];
     gd::metrics::GraspToTest grasp;
     grasp.grasp = {g.X_OR, f.hand.JointsFromNamed(g.joints, "dexgraspnet")};
@@ -59,13 +62,19 @@ void RunProtocol(benchmark::State& state, bool early) {
         gd::metrics::EvaluateSuccess(protocol, *scene, f.hand, grasp, distance, d.get());
     steps += result.steps;
     sim_seconds += result.sim_seconds;
+    step_seconds += result.step_seconds;
+    total_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     held += result.verdict == gd::metrics::GraspVerdict::kHeld;
     ++grasps;
   }
   state.counters["steps_per_grasp"] = double(steps) / grasps;
   state.counters["held_fraction"] = double(held) / grasps;
   state.counters["grasps_per_s"] = benchmark::Counter(double(grasps), benchmark::Counter::kIsRate);
-  state.counters["us_per_step_in_protocol"] = 1e6 * sim_seconds / steps;
+  state.counters["us_per_step"] = 1e6 * step_seconds / steps;
+  // The harness's time per grasp over the bare mj_step time of the same steps.
+  state.counters["over_mj_step"] = total_seconds / step_seconds;
+  state.counters["sim_over_mj_step"] = sim_seconds / step_seconds;
 }
 
 void BM_DexGraspNetProtocol(benchmark::State& state) { RunProtocol(state, false); }
@@ -73,26 +82,6 @@ BENCHMARK(BM_DexGraspNetProtocol)->Unit(benchmark::kMillisecond)->Iterations(30)
 
 void BM_DexGraspNetProtocolStopWhenDecided(benchmark::State& state) { RunProtocol(state, true); }
 BENCHMARK(BM_DexGraspNetProtocolStopWhenDecided)->Unit(benchmark::kMillisecond)->Iterations(30);
-
-// The baseline: bare mj_step on the same model from the first grasp's state.
-void BM_BareStep(benchmark::State& state) {
-  if (!fs::is_directory(kData)) return state.SkipWithError("needs ../shared/data");
-  const Fixture& f = Load();
-  const gd::metrics::SuccessProtocol protocol = gd::metrics::SuccessProtocolPreset("dexgraspnet");
-  gd::assets::SceneObject object;
-  object.pieces = f.object.ScaledPieces(0.08);
-  gd::metrics::ApplyToObject(protocol, object);
-  const auto scene = gd::assets::CompileScene(
-      f.hand, object, gd::metrics::SceneOptionsFor(protocol, f.hand.control));
-  gd::assets::DataPtr d(mj_makeData(scene->model.get()));
-  const gd::assets::GraspRecord& g = f.grasps[0];
-  gd::assets::SetHandState(*scene, {g.X_OR, f.hand.JointsFromNamed(g.joints, "dexgraspnet")},
-                           d.get());
-  for (auto _ : state) mj_step(scene->model.get(), d.get());
-  state.counters["us_per_step"] = benchmark::Counter(
-      double(state.iterations()) * 1e-6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-}
-BENCHMARK(BM_BareStep)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
