@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "assets/error.h"
+#include "assets/io.h"
 #include "assets/npy.h"
 
 namespace gd::assets {
@@ -26,12 +27,9 @@ bool IsWristKey(const std::string& key) {
 
 // Reads `parts.json` (ours): {"schema": 1, "per": "piece", "labels": [...], "parts": [...]}.
 void ReadPieceLabels(const fs::path& path, DexGraspNetObject& object) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ss.str());
+    j = nlohmann::json::parse(ReadFileBytes(path));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed JSON: {}", path.string(), e.what()));
   }

@@ -16,6 +16,7 @@
 
 #include "assets/builtin_hands.h"
 #include "assets/error.h"
+#include "assets/io.h"
 #include "assets/mesh.h"
 
 namespace gd::assets {
@@ -24,14 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 using tinyxml2::XMLDocument;
 using tinyxml2::XMLElement;
-
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot read", path.string()));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string Lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -295,7 +288,7 @@ void AddLink(const urdf::Link& link, XMLElement* parent, const Eigen::Isometry3d
 
 std::string UrdfToMjcf(const fs::path& path, const HandLoadOptions& options, FileTable& files,
                        std::vector<std::string>& notes) {
-  const std::string text = ReadText(path);
+  const std::string text = ReadFileBytes(path);
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   if (!model)
     throw InputError(
@@ -451,7 +444,8 @@ std::string NormaliseMjcf(const std::string& text, const fs::path& path,
               e->SetAttribute("name", file.stem().string().c_str());
             e->SetAttribute(
                 attr,
-                files.Add(file.stem().string(), file.extension().string(), ReadText(file)).c_str());
+                files.Add(file.stem().string(), file.extension().string(), ReadFileBytes(file))
+                    .c_str());
           }
         }
       }
@@ -701,7 +695,7 @@ SidecarSpec ApplySidecar(const std::string& text, const std::string& source, Han
 void ReadContactPoints(const fs::path& path, const mjModel* m, HandModel& hand) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadText(path));
+    j = nlohmann::json::parse(ReadFileBytes(path));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed JSON: {}", path.string(), e.what()));
   }
@@ -896,14 +890,14 @@ HandModel LoadHand(const std::string& name_or_path, const HandLoadOptions& optio
   }
   hand.name = path.stem().string();
   hand.source = path.string();
-  const std::string text = ReadText(path);
+  const std::string text = ReadFileBytes(path);
   const bool is_urdf =
       Lower(path.extension().string()) == ".urdf" || text.find("<robot") != std::string::npos;
   hand.mjcf = is_urdf ? UrdfToMjcf(path, options, files, hand.notes)
                       : NormaliseMjcf(text, path, options, files, hand.notes);
   SidecarSpec spec;
   if (fs::is_regular_file(SidecarPath(path), ec)) {
-    spec = ApplySidecar(ReadText(SidecarPath(path)), SidecarPath(path).string(), hand);
+    spec = ApplySidecar(ReadFileBytes(SidecarPath(path)), SidecarPath(path).string(), hand);
   }
   if (fs::is_regular_file(path.parent_path() / "contact_points.json", ec)) {
     contact_points = path.parent_path() / "contact_points.json";

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "assets/error.h"
+#include "assets/io.h"
 #include "assets/pickle.h"
 
 namespace gd::assets {
@@ -247,11 +248,7 @@ NdArray ParseNpy(std::string_view bytes, const std::string& source_name) {
 }
 
 NdArray ReadNpy(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream bytes;
-  if (in) bytes << in.rdbuf();
-  if (!in) throw InputError(fmt::format("{}: cannot read the file", path.string()));
-  return ParseNpy(bytes.str(), path.string());
+  return ParseNpy(ReadFileBytes(path), path.string());
 }
 
 }  // namespace gd::assets

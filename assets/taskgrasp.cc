@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "assets/error.h"
+#include "assets/io.h"
 #include "assets/npy.h"
 #include "assets/pickle.h"
 #include "assets/py_value.h"
@@ -20,14 +21,6 @@ namespace gd::assets {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string ReadWholeFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open", path.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -56,7 +49,7 @@ bool ParseInt(std::string_view s, int& value) {
 // Calls `parse(line, "file:n")` for every non-blank line, numbered from 1.
 void ForEachLine(const fs::path& path,
                  const std::function<void(std::string_view, const std::string&)>& parse) {
-  const std::string text = ReadWholeFile(path);
+  const std::string text = ReadFileBytes(path);
   int number = 0;
   for (std::string_view line : Split(text, '\n')) {
     ++number;
@@ -77,7 +70,7 @@ std::vector<TaskGraspLabel> ReadLabelFile(const fs::path& path) {
 void ReadPointLabels(const fs::path& path, TaskGraspCloud& cloud) {
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(ReadWholeFile(path));
+    j = nlohmann::json::parse(ReadFileBytes(path));
   } catch (const nlohmann::json::exception& e) {
     throw InputError(fmt::format("{}: malformed JSON: {}", path.string(), e.what()));
   }
@@ -261,7 +254,7 @@ std::vector<TaskGraspStage1Entry> TaskGraspDataset::Stage1() const {
 
 std::map<std::string, std::string> TaskGraspDataset::WordNetClasses() const {
   const fs::path path = root_ / "misc.pkl";
-  const PyValue misc = Unpickle(ReadWholeFile(path), path.string());
+  const PyValue misc = Unpickle(ReadFileBytes(path), path.string());
   const auto fail = [&](const std::string& found) {
     throw InputError(fmt::format(
         "{}: expected a 4-tuple whose 4th item maps instance ids to WordNet synsets, found {}",

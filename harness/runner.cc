@@ -14,6 +14,7 @@
 
 #include "assets/dexgraspnet.h"
 #include "assets/error.h"
+#include "assets/io.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "harness/heuristic_grasp.h"
 #include "harness/progress.h"
@@ -46,12 +47,7 @@ struct SceneEntry {
   std::shared_ptr<const metrics::ObjectDistance> distance;
 };
 
-std::string FileHash(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return StableHash(ss.str());
-}
+std::string FileHash(const fs::path& path) { return StableHash(assets::ReadFileBytes(path)); }
 
 // A value computed once and shared; a failure is remembered and rethrown as
 // the same message, so a broken input fails each of its trials with its reason.

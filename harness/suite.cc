@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "assets/error.h"
+#include "assets/io.h"
 
 namespace gd::harness {
 namespace {
@@ -252,11 +253,8 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
 }
 
 Suite LoadSuite(const fs::path& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot read the suite file", path.string()));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseSuite(ss.str(), path.string(), fs::absolute(path).parent_path(), overrides);
+  return ParseSuite(assets::ReadFileBytes(path), path.string(), fs::absolute(path).parent_path(),
+                    overrides);
 }
 
 std::string ResolvedYaml(const Suite& suite) {

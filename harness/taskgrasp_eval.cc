@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "assets/error.h"
+#include "assets/io.h"
 #include "assets/taskgrasp.h"
 #include "harness/suite.h"
 #include "metrics/taskgrasp_protocol.h"
@@ -29,10 +30,9 @@ nlohmann::ordered_json RunTaskGraspEval(const TaskGraspEvalRequest& request) {
   const std::string split = fmt::format("{}_split_{}", request.mode, request.fold);
   const std::string method =
       request.method.empty() ? request.predictions.stem().string() : request.method;
-  const std::string config = fmt::format(
-      "taskgrasp|{}|{}|{}", fs::absolute(request.root).string(), split,
-      StableHash(std::string(
-          std::istreambuf_iterator<char>(std::ifstream(request.predictions).rdbuf()), {})));
+  const std::string config =
+      fmt::format("taskgrasp|{}|{}|{}", fs::absolute(request.root).string(), split,
+                  StableHash(assets::ReadFileBytes(request.predictions)));
   std::vector<results::TrialRecord> records;
   for (const metrics::TaskGraspSampleResult& s : result.samples) {
     results::TrialRecord r;

@@ -364,7 +364,7 @@ TEST(ParseNpy, HandBuiltObjectArray) {
     ReadNpy(dir.path() / "missing.npy");
     ADD_FAILURE() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("missing.npy: cannot read the file"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("missing.npy: cannot read"), std::string::npos);
   }
 
   EXPECT_NE(ErrorOf(Npy("|O", false, "(3,)", pickle))
