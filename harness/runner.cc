@@ -169,6 +169,12 @@ class TrialContext {
   std::vector<benchmarks::MiniObject> mini_;
 };
 
+const benchmarks::MiniTask* FindTask(const ObjectEntry& object, const std::string& name) {
+  for (const benchmarks::MiniTask& t : object.tasks)
+    if (t.task == name) return &t;
+  return nullptr;
+}
+
 // Scratch mjData per compiled scene, owned by one worker thread.
 using DataPool = std::map<const assets::CompiledScene*, assets::DataPtr>;
 
@@ -209,9 +215,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
       grasp.grasp.X_WR = g.X_OR;
       grasp.grasp.q = hand.JointsFromNamed(g.joints, "dexgraspnet");
     } else {
-      const benchmarks::MiniTask* task = nullptr;
-      for (const benchmarks::MiniTask& t : object.tasks)
-        if (t.task == trial.task) task = &t;
+      const benchmarks::MiniTask* task = FindTask(object, trial.task);
       if (task == nullptr)
         throw InputError(fmt::format("object '{}' has no task '{}'", trial.object, trial.task));
       const HeuristicGraspResult plan =
@@ -226,6 +230,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
       grasp.grasp.X_WR.translation() -=
           method.palm_backoff * (grasp.grasp.X_WR.linear() * hand.X_RG.linear().col(2));
     }
+    grasp.contacts_per_piece = !object.piece_labels.empty();
     const SceneEntry scene = context.Scene(trial.hand, trial.benchmark, trial.object, scale);
     assets::DataPtr& data = pool[scene.scene.get()];
     if (!data) data.reset(mj_makeData(scene.scene->model.get()));
@@ -241,6 +246,12 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     if (result.verdict != metrics::GraspVerdict::kError) {
       record.metrics["success"] = result.verdict == metrics::GraspVerdict::kHeld ? 1 : 0;
     }
+    // PIA, where the object has part labels and the trial a task part (README).
+    const benchmarks::MiniTask* task = FindTask(object, trial.task);
+    if (task != nullptr && !object.piece_labels.empty() && !result.contacts_per_piece.empty()) {
+      record.metrics["pia"] =
+          metrics::PartIdentification(result.contacts_per_piece, object.piece_labels, task->part);
+    }
     record.metrics["penetration_max_mm"] = 1e3 * result.penetration_max;
     record.metrics["n_contacts"] = result.n_contacts;
     record.metrics["self_collision"] = result.self_collision ? 1 : 0;
@@ -249,6 +260,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     record.timings["steps"] = static_cast<double>(result.steps);
     details["scale"] = scale;
     details["contacts_per_link"] = result.contacts_per_link;
+    details["contacts_per_piece"] = result.contacts_per_piece;
     details["squeeze_delta"] = result.squeeze_delta;
     nlohmann::ordered_json directions = nlohmann::ordered_json::array();
     for (const metrics::DirectionOutcome& d : result.directions) {

@@ -132,6 +132,20 @@ std::string Warnings(const mjData* d) {
 
 }  // namespace
 
+double PartIdentification(const std::vector<int>& contacts_per_piece,
+                          const std::vector<std::string>& piece_labels, const std::string& part) {
+  if (contacts_per_piece.size() != piece_labels.size()) {
+    throw InputError(fmt::format("part identification: {} contact counts for {} labelled pieces",
+                                 contacts_per_piece.size(), piece_labels.size()));
+  }
+  int on = 0, total = 0;
+  for (size_t i = 0; i < piece_labels.size(); ++i) {
+    total += contacts_per_piece[i];
+    if (piece_labels[i] == part) on += contacts_per_piece[i];
+  }
+  return total > 0 && 2 * on >= total ? 1.0 : 0.0;
+}
+
 std::vector<std::string> SuccessProtocolNames() { return {"dexgraspnet", "dexgraspbench"}; }
 
 SuccessProtocol SuccessProtocolPreset(const std::string& name) {
@@ -211,6 +225,17 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
         std::max(result.penetration_max, -object_distance.GeomSignedDistance(m, d, g, X_OW));
   }
   result.self_collision = SelfCollision(m, d, L);
+  if (grasp.contacts_per_piece) {
+    // Which pieces the hand touches at the grasp: hand geoms within
+    // part_contact_distance of each piece (FCL on MuJoCo's own geometry).
+    result.contacts_per_piece.assign(L.object_geoms.size(), 0);
+    for (size_t k = 0; k < L.object_geoms.size(); ++k) {
+      for (int g : L.hand_geoms) {
+        result.contacts_per_piece[k] +=
+            GeomPairDistance(m, d, g, L.object_geoms[k]) <= protocol.part_contact_distance;
+      }
+    }
+  }
   if (protocol.max_start_penetration > 0 &&
       result.penetration_max > protocol.max_start_penetration) {
     result.verdict = GraspVerdict::kFailed;

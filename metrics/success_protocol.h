@@ -67,9 +67,10 @@ struct SuccessProtocol {
   // End a direction once its outcome is decided: on the 1398 sample grasps,
   // 99.3 % of verdicts as at full length, 1.5x fewer steps (README).
   bool stop_when_decided = true;
-  double settled_speed = 0.002;  // m/s; with stop_when_decided: a held object this slow for
-  double settled_time = 0.2;     // s counts as held
-  double timeout = 120;          // s of wall time for one grasp; past it the trial is an error
+  double settled_speed = 0.002;          // m/s; with stop_when_decided: a held object this slow for
+  double settled_time = 0.2;             // s counts as held
+  double part_contact_distance = 0.003;  // m: a hand geom this near a piece touches it (PIA)
+  double timeout = 120;  // s of wall time for one grasp; past it the trial is an error
 
   // Visits every field with its name, for config I/O: f(name, field&).
   template <typename F>
@@ -100,6 +101,7 @@ struct SuccessProtocol {
     f("stop_when_decided", stop_when_decided);
     f("settled_speed", settled_speed);
     f("settled_time", settled_time);
+    f("part_contact_distance", part_contact_distance);
     f("timeout", timeout);
   }
 };
@@ -118,6 +120,7 @@ void ApplyToObject(const SuccessProtocol& protocol, assets::SceneObject& object)
 struct GraspToTest {
   assets::HandState grasp;
   std::optional<assets::HandState> pregrasp;  // default: opened by pregrasp_open_fraction
+  bool contacts_per_piece = false;            // measure SuccessResult::contacts_per_piece (for PIA)
 };
 
 struct DirectionOutcome {
@@ -144,11 +147,21 @@ struct SuccessResult {
   bool self_collision = false;
   int n_contacts = 0;  // MuJoCo hand–object contacts
   std::map<std::string, int> contacts_per_link;
+  // With GraspToTest::contacts_per_piece: for each of the object's pieces
+  // (SceneLayout::object_geoms order), the hand geoms within
+  // part_contact_distance of it at the grasp pose.
+  std::vector<int> contacts_per_piece;
   std::vector<double> squeeze_delta;  // rad, the squeeze added to each hand joint
   int64_t steps = 0;
   double sim_seconds = 0;   // wall time of the simulated phase
   double step_seconds = 0;  // of which inside mj_step: the baseline for the harness's overhead
 };
+
+// Part identification for a grasp on an object with a part label per piece:
+// 1 when the hand touches the object and at least half of its (hand geom,
+// piece) contacts at the grasp are on pieces labelled `part`, else 0.
+double PartIdentification(const std::vector<int>& contacts_per_piece,
+                          const std::vector<std::string>& piece_labels, const std::string& part);
 
 // Runs the protocol on one grasp. `d` is scratch data for `scene` (reset here).
 // Never throws for what a grasp can do (diverge, fill buffers): those are

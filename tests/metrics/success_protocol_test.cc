@@ -110,4 +110,14 @@ TEST(SuccessProtocolTest, RunningOverTheTimeLimitIsAnError) {
   EXPECT_EQ(result.outcome, "timeout");
 }
 
+TEST(PartIdentificationTest, MajorityOfContactsOnThePart) {
+  const std::vector<std::string> labels = {"body", "body", "handle", "handle"};
+  EXPECT_EQ(gd::metrics::PartIdentification({0, 0, 3, 1}, labels, "handle"), 1.0);
+  EXPECT_EQ(gd::metrics::PartIdentification({0, 0, 3, 1}, labels, "body"), 0.0);
+  EXPECT_EQ(gd::metrics::PartIdentification({1, 1, 1, 1}, labels, "body"), 1.0);  // half counts
+  EXPECT_EQ(gd::metrics::PartIdentification({3, 0, 1, 0}, labels, "handle"), 0.0);
+  EXPECT_EQ(gd::metrics::PartIdentification({0, 0, 0, 0}, labels, "handle"), 0.0);  // no contact, no part
+  EXPECT_THROW(gd::metrics::PartIdentification({1}, labels, "handle"), gd::InputError);
+}
+
 }  // namespace
