@@ -300,4 +300,12 @@ std::vector<TaskGraspLabel> TaskGraspDataset::LoadSplit(char mode, int fold,
                        PartFileName(part));
 }
 
+Eigen::Isometry3d X_TG() {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() << 0, 0, 1,  //
+      0, 1, 0,            //
+      -1, 0, 0;
+  return X;
+}
+
 }  // namespace gd::assets

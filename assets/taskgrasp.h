@@ -12,6 +12,14 @@ namespace gd::assets {
 // Every TaskGrasp object has this many labelled grasps, ids 0..24.
 inline constexpr int kTaskGraspGraspsPerObject = 25;
 
+// The conversion between TaskGrasp's gripper frame T (+x approach, +y closing,
+// origin at the grasp centre, mid-finger) and our grasp frame G (HandModel::X_RG:
+// +z approach, +y closing, origin at the pinch point between the pads): the
+// pose of G in T. Both origins are the centre between the fingers, so there is
+// no offset: x_G = −z_T, y_G = y_T, z_G = x_T. A TaskGrasp pose X_OT puts a
+// hand's root at X_OR = X_OT · X_TG() · X_RG⁻¹.
+Eigen::Isometry3d X_TG();
+
 // An object's fused scan in its centred frame O: the scan frame shifted by
 // the xyz mean, as every TaskGrasp loader does, so grasps and points agree.
 struct TaskGraspCloud {
