@@ -12,6 +12,7 @@
 #include "assets/error.h"
 #include "assets/io.h"
 #include "assets/npy.h"
+#include "assets/part_labels.h"
 
 namespace gd::assets {
 namespace {
@@ -23,35 +24,6 @@ const char* kEnergyKeys[] = {"energy", "E_fc", "E_dis", "E_pen", "E_spen", "E_jo
 
 bool IsWristKey(const std::string& key) {
   return std::find(std::begin(kWristKeys), std::end(kWristKeys), key) != std::end(kWristKeys);
-}
-
-// Reads `parts.json` (ours): {"schema": 1, "per": "piece", "labels": [...], "parts": [...]}.
-void ReadPieceLabels(const fs::path& path, DexGraspNetObject& object) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: malformed JSON: {}", path.string(), e.what()));
-  }
-  if (j.value("per", "piece") != "piece") {
-    throw InputError(
-        fmt::format("{}: key 'per': expected \"piece\", found {}", path.string(), j["per"].dump()));
-  }
-  if (!j.contains("labels") || !j["labels"].is_array()) {
-    throw InputError(fmt::format("{}: key 'labels': expected a list of part names", path.string()));
-  }
-  for (const auto& label : j["labels"]) object.piece_labels.push_back(label.get<std::string>());
-  if (object.piece_labels.size() != object.pieces.size()) {
-    throw InputError(
-        fmt::format("{}: key 'labels': expected one label per convex piece ({}), found {}",
-                    path.string(), object.pieces.size(), object.piece_labels.size()));
-  }
-  if (j.contains("parts")) {
-    for (const auto& part : j["parts"]) object.part_names.push_back(part.get<std::string>());
-  } else {
-    std::set<std::string> unique(object.piece_labels.begin(), object.piece_labels.end());
-    object.part_names.assign(unique.begin(), unique.end());
-  }
 }
 
 }  // namespace
@@ -152,7 +124,11 @@ DexGraspNetObject DexGraspNetDataset::LoadObject(const std::string& code) const 
   object.pieces = ReadMeshGroups(object.mesh_path);
   const fs::path parts = object.mesh_path.parent_path() / "parts.json";
   std::error_code ec;
-  if (fs::is_regular_file(parts, ec)) ReadPieceLabels(parts, object);
+  if (fs::is_regular_file(parts, ec)) {
+    PartLabels labels = ReadPartLabels(parts, "piece", object.pieces.size());
+    object.piece_labels = std::move(labels.labels);
+    object.part_names = std::move(labels.parts);
+  }
   return object;
 }
 

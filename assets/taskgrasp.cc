@@ -14,6 +14,7 @@
 #include "assets/error.h"
 #include "assets/io.h"
 #include "assets/npy.h"
+#include "assets/part_labels.h"
 #include "assets/pickle.h"
 #include "assets/py_value.h"
 
@@ -64,54 +65,6 @@ std::vector<TaskGraspLabel> ReadLabelFile(const fs::path& path) {
     labels.push_back(ParseTaskGraspLabelLine(line, where));
   });
   return labels;
-}
-
-// `scans/<obj>/parts.json` (ours): {"schema": 1, "per": "point", "labels": [...], "parts": [...]}.
-void ReadPointLabels(const fs::path& path, TaskGraspCloud& cloud) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: malformed JSON: {}", path.string(), e.what()));
-  }
-  if (!j.is_object() || j.value("schema", 0) != 1) {
-    throw InputError(fmt::format("{}: key 'schema': expected 1", path.string()));
-  }
-  if (j.value("per", "") != "point") {
-    throw InputError(fmt::format("{}: key 'per': expected \"point\", found {}", path.string(),
-                                 j.contains("per") ? j["per"].dump() : "nothing"));
-  }
-  const auto string_list = [&](const char* key) {
-    std::vector<std::string> out;
-    if (!j.contains(key) || !j[key].is_array()) {
-      throw InputError(fmt::format("{}: key '{}': expected a list of strings", path.string(), key));
-    }
-    for (const auto& item : j[key]) {
-      if (!item.is_string()) {
-        throw InputError(fmt::format("{}: key '{}': expected strings, found {}", path.string(), key,
-                                     item.dump()));
-      }
-      out.push_back(item.get<std::string>());
-    }
-    return out;
-  };
-  cloud.point_labels = string_list("labels");
-  if (cloud.point_labels.size() != static_cast<size_t>(cloud.points.cols())) {
-    throw InputError(fmt::format("{}: key 'labels': expected one label per point ({}), found {}",
-                                 path.string(), cloud.points.cols(), cloud.point_labels.size()));
-  }
-  if (j.contains("parts")) {
-    cloud.part_names = string_list("parts");
-    const std::set<std::string> known(cloud.part_names.begin(), cloud.part_names.end());
-    for (const std::string& label : cloud.point_labels) {
-      if (!known.count(label)) {
-        throw InputError(fmt::format("{}: label '{}' is not in 'parts'", path.string(), label));
-      }
-    }
-  } else {
-    const std::set<std::string> unique(cloud.point_labels.begin(), cloud.point_labels.end());
-    cloud.part_names.assign(unique.begin(), unique.end());
-  }
 }
 
 const char* PartFileName(TaskGraspSplitPart part) {
@@ -188,7 +141,11 @@ TaskGraspCloud TaskGraspDataset::LoadCloud(const std::string& object) const {
   }
   const fs::path parts = root_ / "scans" / object / "parts.json";
   std::error_code ec;
-  if (fs::is_regular_file(parts, ec)) ReadPointLabels(parts, cloud);
+  if (fs::is_regular_file(parts, ec)) {
+    PartLabels labels = ReadPartLabels(parts, "point", static_cast<size_t>(cloud.points.cols()));
+    cloud.point_labels = std::move(labels.labels);
+    cloud.part_names = std::move(labels.parts);
+  }
   return cloud;
 }
 
