@@ -40,6 +40,24 @@ int HandObjectContacts(const mjModel* m, const mjData* d, const assets::SceneLay
   return n;
 }
 
+// How many fingers touch the object: a finger is the subtree of its
+// fingertip's body, so a jaw's pad and a distal phalanx's geoms all count.
+int FingersInContact(const mjModel* m, const mjData* d, const assets::SceneLayout& L) {
+  std::vector<bool> touching(L.fingertip_body.size(), false);
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    int hand_geom = -1;
+    if (IsHandGeom(L, c.geom1) && IsObjectGeom(L, c.geom2)) hand_geom = c.geom1;
+    if (IsHandGeom(L, c.geom2) && IsObjectGeom(L, c.geom1)) hand_geom = c.geom2;
+    if (hand_geom < 0) continue;
+    for (int b = m->geom_bodyid[hand_geom]; b > 0; b = m->body_parentid[b]) {
+      for (size_t k = 0; k < L.fingertip_body.size(); ++k)
+        if (L.fingertip_body[k] == b) touching[k] = true;
+    }
+  }
+  return static_cast<int>(std::count(touching.begin(), touching.end(), true));
+}
+
 bool SelfCollision(const mjModel* m, const mjData* d, const assets::SceneLayout& L) {
   for (size_t i = 0; i < L.hand_geoms.size(); ++i) {
     for (size_t k = i + 1; k < L.hand_geoms.size(); ++k) {
@@ -146,7 +164,9 @@ double PartIdentification(const std::vector<int>& contacts_per_piece,
   return total > 0 && 2 * on >= total ? 1.0 : 0.0;
 }
 
-std::vector<std::string> SuccessProtocolNames() { return {"dexgraspnet", "dexgraspbench"}; }
+std::vector<std::string> SuccessProtocolNames() {
+  return {"dexgraspnet", "dexgraspbench", "jaw-lift-shake"};
+}
 
 SuccessProtocol SuccessProtocolPreset(const std::string& name) {
   SuccessProtocol p;
@@ -166,6 +186,14 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
     p.test_time = 2.0;
     p.success_rule = "pose";
     p.max_start_penetration = 0.01;
+    return p;
+  }
+  if (name == "jaw-lift-shake") {
+    p.name = name;
+    p.friction = 1.0;  // rubber pads on everyday objects
+    p.test_motion = "lift-shake";
+    p.success_rule = "fingers";
+    p.stop_when_decided = true;
     return p;
   }
   std::string known;
@@ -261,17 +289,53 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   const int approach_steps = static_cast<int>(std::lround(protocol.approach_time / dt));
   const int squeeze_steps = static_cast<int>(std::lround(protocol.squeeze_time / dt));
   const int settle_steps = static_cast<int>(std::lround(protocol.settle_time / dt));
-  const int test_steps = static_cast<int>(std::lround(protocol.test_time / dt));
+  const bool lift_shake = protocol.test_motion == "lift-shake";
+  if (!lift_shake && protocol.test_motion != "pull") {
+    throw InputError(
+        fmt::format("test_motion: expected pull or lift-shake, found '{}'", protocol.test_motion));
+  }
+  const double shake_period = protocol.shake_cycles / protocol.shake_frequency;  // s per axis
+  const int test_steps = static_cast<int>(
+      std::lround((lift_shake ? protocol.lift_time + 2 * shake_period : protocol.test_time) / dt));
   const int settled_steps = std::max(1, static_cast<int>(std::lround(protocol.settled_time / dt)));
   const double mass = m->body_subtreemass[L.object_body];
   const double max_rotation = protocol.max_rotation_deg * M_PI / 180;
   const int object_body = L.object_body;
-  const bool check_contact = protocol.success_rule.find("contact") != std::string::npos;
-  const bool check_pose = protocol.success_rule.find("pose") != std::string::npos;
-  if (!check_contact && !check_pose) {
-    throw InputError(fmt::format("success_rule: expected contact, pose or contact+pose, found '{}'",
-                                 protocol.success_rule));
+  bool check_contact = false, check_pose = false, check_fingers = false;
+  for (size_t begin = 0; begin <= protocol.success_rule.size();) {
+    const size_t end =
+        std::min(protocol.success_rule.find('+', begin), protocol.success_rule.size());
+    const std::string term = protocol.success_rule.substr(begin, end - begin);
+    bool& flag = term == "contact" ? check_contact
+                 : term == "pose"  ? check_pose
+                 : term == "fingers"
+                     ? check_fingers
+                     : throw InputError(fmt::format(
+                           "success_rule: expected terms contact, pose or fingers joined by '+', "
+                           "found '{}' in '{}'",
+                           term, protocol.success_rule));
+    flag = true;
+    begin = end + 1;
   }
+  if (check_fingers && static_cast<int>(L.fingertip_body.size()) < protocol.min_fingers) {
+    throw InputError(fmt::format("success_rule 'fingers' needs {} fingers; hand '{}' has {}",
+                                 protocol.min_fingers, hand.name, L.fingertip_body.size()));
+  }
+  // The hand's offset from the grasp pose, world frame, t s into the test:
+  // a smoothstep lift, then a sine along x and one along y.
+  auto hand_offset = [&](double t) {
+    Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+    if (!lift_shake) return offset;
+    const double s = std::clamp(t / protocol.lift_time, 0.0, 1.0);
+    offset.z() = protocol.lift_height * s * s * (3 - 2 * s);
+    const double t_shake = t - protocol.lift_time;
+    if (t_shake > 0 && t_shake < 2 * shake_period) {
+      const int axis = t_shake < shake_period ? 0 : 1;
+      offset[axis] = protocol.shake_amplitude * std::sin(2 * M_PI * protocol.shake_frequency *
+                                                         (t_shake - axis * shake_period));
+    }
+    return offset;
+  };
 
   auto set_targets = [&](const std::vector<double>& a, const std::vector<double>& b, double s) {
     for (size_t j = 0; j < n_joints; ++j)
@@ -286,27 +350,39 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     mp[0] = p.x(), mp[1] = p.y(), mp[2] = p.z();
     mq[0] = q.w(), mq[1] = q.x(), mq[2] = q.y(), mq[3] = q.z();
   };
-  // The object's motion since `reference` (its position and orientation).
-  auto object_pose = [&] {
-    const double* q = d->qpos + L.object_qpos;
-    return std::pair{Eigen::Vector3d(q[0], q[1], q[2]), Eigen::Quaterniond(q[3], q[4], q[5], q[6])};
+  // The object's pose in the world (`in_hand` false) or in the hand's root
+  // frame, and its motion since `reference`. Both poses come from the same
+  // forward pass, so a lift does not read as motion in the hand frame.
+  using Pose = std::pair<Eigen::Vector3d, Eigen::Quaterniond>;
+  auto body_pose = [&](int b) {
+    return Pose{Eigen::Vector3d(d->xpos + 3 * b),
+                Eigen::Quaterniond(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2],
+                                   d->xquat[4 * b + 3])};
   };
-  auto object_motion = [&](const std::pair<Eigen::Vector3d, Eigen::Quaterniond>& reference,
-                           double& translation, double& rotation) {
-    const auto [p, q] = object_pose();
+  auto object_pose = [&](bool in_hand) {
+    const auto [p_WO, q_WO] = body_pose(object_body);
+    if (!in_hand) return Pose{p_WO, q_WO};
+    const auto [p_WH, q_WH] = body_pose(L.hand_root_body);
+    return Pose{q_WH.conjugate() * (p_WO - p_WH), q_WH.conjugate() * q_WO};
+  };
+  auto object_motion = [&](const Pose& reference, bool in_hand, double& translation,
+                           double& rotation) {
+    const auto [p, q] = object_pose(in_hand);
     translation = (p - reference.first).norm();
     rotation = reference.second.angularDistance(q);
   };
-  const std::pair<Eigen::Vector3d, Eigen::Quaterniond> at_rest{Eigen::Vector3d::Zero(),
-                                                               Eigen::Quaterniond::Identity()};
 
   const Clock::time_point wall_start = Clock::now();
   result.verdict = GraspVerdict::kHeld;
   result.outcome = "held";
-  for (const Eigen::Vector3d& direction : kDirections) {
+  const std::vector<Eigen::Vector3d> directions =
+      lift_shake ? std::vector<Eigen::Vector3d>{{0, 0, -1}}
+                 : std::vector<Eigen::Vector3d>(std::begin(kDirections), std::end(kDirections));
+  for (const Eigen::Vector3d& direction : directions) {
     mj_resetData(m, d);
     assets::SetHandState(scene, start, d);
     mj_forward(m, d);
+    const Pose at_rest = object_pose(false);
     DirectionOutcome out;
     out.direction = direction;
     std::string diverged;
@@ -336,16 +412,22 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     set_targets(q_squeeze, q_squeeze, 0);
     for (int i = 1; ok && i <= settle_steps; ++i) ok = step();
     // The pull is judged from where the squeeze left the object.
-    const auto pull_start = object_pose();
-    if (ok) object_motion(at_rest, out.squeeze_translation, out.squeeze_rotation);
+    const Pose pull_start = object_pose(true);
+    if (ok) object_motion(at_rest, false, out.squeeze_translation, out.squeeze_rotation);
     double* force = d->xfrc_applied + 6 * object_body;
     for (int k = 0; k < 3; ++k) force[k] = mass * protocol.pull_acceleration * direction[k];
     int slow_steps = 0;
+    const Eigen::Isometry3d X_WR_grasp = grasp.grasp.X_WR;
     for (int i = 1; ok && i <= test_steps; ++i) {
+      if (lift_shake) {
+        Eigen::Isometry3d X_WR = X_WR_grasp;
+        X_WR.translation() += hand_offset(i * dt);
+        set_mocap(X_WR, X_WR, 0);
+      }
       ok = step();
       if (!ok || !protocol.stop_when_decided) continue;
       double translation, rotation;
-      object_motion(pull_start, translation, rotation);
+      object_motion(pull_start, true, translation, rotation);
       const bool out_of_tolerance =
           translation > protocol.max_translation || rotation > max_rotation;
       if (check_pose && out_of_tolerance) break;
@@ -355,7 +437,9 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
       const bool slow = Eigen::Vector3d(v[0], v[1], v[2]).norm() < protocol.settled_speed &&
                         Eigen::Vector3d(v[3], v[4], v[5]).norm() < protocol.settled_speed / 0.05;
       slow_steps = slow ? slow_steps + 1 : 0;
-      if (slow_steps >= settled_steps && !out_of_tolerance && HandObjectContacts(m, d, L) > 0)
+      // A moving hand decides nothing before its motion ends.
+      if (!lift_shake && slow_steps >= settled_steps && !out_of_tolerance &&
+          HandObjectContacts(m, d, L) > 0)
         break;
     }
     out.duration = d->time;
@@ -375,23 +459,34 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
       }
       break;
     }
-    object_motion(pull_start, out.translation, out.rotation);
+    object_motion(pull_start, true, out.translation, out.rotation);
     out.contact_at_end = HandObjectContacts(m, d, L) > 0;
+    out.fingers_at_end = FingersInContact(m, d, L);
     const bool in_pose = out.translation < protocol.max_translation && out.rotation < max_rotation;
-    out.held = (!check_contact || out.contact_at_end) && (!check_pose || in_pose);
+    out.held = (!check_contact || out.contact_at_end) && (!check_pose || in_pose) &&
+               (!check_fingers || out.fingers_at_end >= protocol.min_fingers);
     result.directions.push_back(out);
     if (!out.held) {
       result.verdict = GraspVerdict::kFailed;
       result.outcome = out.contact_at_end ? "slipped" : "dropped";
-      result.reason = fmt::format(
-          "pulled along ({:g}, {:g}, {:g}): the object moved {:.1f} mm and turned {:.1f}°{}",
-          direction.x(), direction.y(), direction.z(), 1e3 * out.translation,
-          out.rotation * 180 / M_PI, out.contact_at_end ? "" : " and lost contact");
+      const std::string test = lift_shake
+                                   ? std::string("lifted and shaken")
+                                   : fmt::format("pulled along ({:g}, {:g}, {:g})", direction.x(),
+                                                 direction.y(), direction.z());
+      result.reason =
+          fmt::format("{}: the object moved {:.1f} mm and turned {:.1f}° relative to the hand{}",
+                      test, 1e3 * out.translation, out.rotation * 180 / M_PI,
+                      !out.contact_at_end ? " and lost contact"
+                      : check_fingers     ? fmt::format(", {} of {} fingers touching at the end",
+                                                        out.fingers_at_end, protocol.min_fingers)
+                                          : "");
       break;
     }
   }
   result.sim_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  if (result.verdict == GraspVerdict::kHeld) result.reason = "held in all six directions";
+  if (result.verdict == GraspVerdict::kHeld)
+    result.reason =
+        lift_shake ? "held through the lift and the shake" : "held in all six directions";
   return result;
 }
 

@@ -23,9 +23,15 @@ namespace gd::metrics {
 //    grasp → squeeze, then a force of mass × 10 m/s² along each direction for
 //    2 s; a test passes when the object moved < 5 cm and turned < 15°; a start
 //    that penetrates more than 1 cm fails up front.
+//  - "jaw-lift-shake" (for parallel jaws, after the lift-and-shake tests of
+//    TaskGrasp-style evaluations): the jaws close, then under gravity the hand
+//    lifts the object 10 cm and shakes it ±2 cm along x, then along y, at 2 Hz;
+//    passes when the object still touches both pads at the end (it stays
+//    between them).
 // The hand is held at its root by a weld to a mocap body; gravity is off and
 // the pull is an external force on the object, which is equivalent for a
-// fixed hand and needs no rotation of the scene.
+// fixed hand and needs no rotation of the scene. Object motion is measured in
+// the hand's root frame, so a lifted object that moves with the hand is still.
 struct SuccessProtocol {
   std::string name = "dexgraspnet";
   int version = 1;
@@ -51,14 +57,26 @@ struct SuccessProtocol {
   double squeeze_time = 0.1;                // s, grasp → squeeze targets
   double settle_time = 0.3;                 // s, holding the squeeze before the pull begins
 
-  // The test.
+  // The test. "pull": six tests, each pulling the object along one of ±x, ±y,
+  // ±z of the object frame for test_time with the hand still; "lift-shake":
+  // one test pulling along −z (gravity) while the hand lifts and shakes, for
+  // lift_time + 2 × shake_cycles / shake_frequency (test_time is unused).
+  std::string test_motion = "pull";
   double pull_acceleration = 9.8;  // m/s²: the pull is object mass × this
   double test_time = 100.0 / 60;   // s per direction (DexGraspNet: 100 steps of 1/60 s)
-  // "contact": passes when hand and object touch at the end (DexGraspNet's
-  // rule, which also passes an object caught loosely between the fingers);
-  // "pose": passes when the object stays within max_translation / max_rotation;
-  // "contact+pose": both.
+  double lift_height = 0.1;        // m, along the world +z, eased in and out over lift_time
+  double lift_time = 1.0;          // s
+  double shake_amplitude = 0.02;   // m, a sine along world x, then along world y
+  double shake_frequency = 2;      // Hz
+  int shake_cycles = 2;            // per axis
+  // Terms joined by '+', all of which must hold at the end of each test:
+  // "contact": hand and object touch (DexGraspNet's rule, which also passes an
+  // object caught loosely between the fingers); "pose": the object stays
+  // within max_translation / max_rotation; "fingers": at least min_fingers
+  // fingers (the subtrees of HandModel::fingertips' bodies) touch the object:
+  // for a parallel jaw, the object stays between the pads.
   std::string success_rule = "contact";
+  int min_fingers = 2;
   double max_translation = 0.05;  // m
   double max_rotation_deg = 15;   // degrees
   // m; > 0: fail up front when deeper. DexGraspNet calls a grasp valid only
@@ -92,9 +110,16 @@ struct SuccessProtocol {
     f("squeeze_contact_distance", squeeze_contact_distance);
     f("squeeze_time", squeeze_time);
     f("settle_time", settle_time);
+    f("test_motion", test_motion);
     f("pull_acceleration", pull_acceleration);
     f("test_time", test_time);
+    f("lift_height", lift_height);
+    f("lift_time", lift_time);
+    f("shake_amplitude", shake_amplitude);
+    f("shake_frequency", shake_frequency);
+    f("shake_cycles", shake_cycles);
     f("success_rule", success_rule);
+    f("min_fingers", min_fingers);
     f("max_translation", max_translation);
     f("max_rotation_deg", max_rotation_deg);
     f("max_start_penetration", max_start_penetration);
@@ -128,18 +153,19 @@ struct DirectionOutcome {
   bool held = false;
   double squeeze_translation = 0;  // m, how far the approach and squeeze moved the object
   double squeeze_rotation = 0;     // rad
-  double translation = 0;          // m, object displacement during the pull
+  double translation = 0;          // m, object displacement in the hand frame during the test
   double rotation = 0;             // rad
   bool contact_at_end = false;
-  double duration = 0;  // simulated s (less than the full test when stopped early)
+  int fingers_at_end = 0;  // fingers touching the object at the end
+  double duration = 0;     // simulated s (less than the full test when stopped early)
 };
 
 enum class GraspVerdict { kHeld, kFailed, kError };
 
 struct SuccessResult {
   GraspVerdict verdict = GraspVerdict::kError;
-  std::string
-      outcome;  // held | slipped | dropped | penetrating_start | diverged | buffer_full | timeout
+  std::string outcome;  // held | slipped | dropped | penetrating_start | diverged | buffer_full |
+                        // timeout | invalid_input
   std::string reason;
   std::vector<DirectionOutcome> directions;  // in test order; fewer when a failure ended the test
   // Diagnostics at the grasp pose.

@@ -15,10 +15,10 @@ TEST(JawPhysicsTest, HoldsTheMugHandleAndDropsAGraspOffTheObject) {
   for (const auto& o : gd::benchmarks::BuildMiniObjects())
     if (o.code == "mini-mug") mug = o;
   ASSERT_FALSE(mug.pieces.empty());
-  // The jaws close, then the object is pulled with its weight along ±x, ±y,
-  // ±z (a shake) and must stay within 5 cm of where the jaws left it.
-  gd::metrics::SuccessProtocol protocol = gd::metrics::SuccessProtocolPreset("dexgraspnet");
-  protocol.success_rule = "contact+pose";
+  // The jaws close, lift the mug 10 cm under gravity and shake it; it must
+  // still touch both pads at the end.
+  const gd::metrics::SuccessProtocol protocol =
+      gd::metrics::SuccessProtocolPreset("jaw-lift-shake");
   gd::assets::SceneObject object;
   object.pieces = mug.pieces;
   gd::metrics::ApplyToObject(protocol, object);
@@ -34,6 +34,21 @@ TEST(JawPhysicsTest, HoldsTheMugHandleAndDropsAGraspOffTheObject) {
   const gd::metrics::SuccessResult on = gd::metrics::EvaluateSuccess(
       protocol, *scene, hand, {{plan.X_OR, plan.q}, std::nullopt}, distance, d.get());
   EXPECT_EQ(on.verdict, gd::metrics::GraspVerdict::kHeld) << on.reason;
+  ASSERT_EQ(on.directions.size(), 1u);
+  EXPECT_EQ(on.directions[0].fingers_at_end, 2);
+  // Held means carried: the mug moved with the hand, not within the world.
+  EXPECT_LT(on.directions[0].translation, 0.02);
+
+  // The same grasp on a 5 kg mug: two pads of at most 5 N at friction 1 hold
+  // 10 N, half its weight, so the lift pulls it out.
+  gd::assets::SceneObject heavy = object;
+  heavy.mass_kg = 5;
+  const auto heavy_scene =
+      gd::assets::CompileScene(hand, heavy, gd::metrics::SceneOptionsFor(protocol, hand.control));
+  gd::assets::DataPtr heavy_d(mj_makeData(heavy_scene->model.get()));
+  const gd::metrics::SuccessResult too_heavy = gd::metrics::EvaluateSuccess(
+      protocol, *heavy_scene, hand, {{plan.X_OR, plan.q}, std::nullopt}, distance, heavy_d.get());
+  EXPECT_EQ(too_heavy.verdict, gd::metrics::GraspVerdict::kFailed) << too_heavy.reason;
 
   gd::assets::HandState off{plan.X_OR, plan.q};
   off.X_WR.translation() -= 0.03 * plan.approach_O;
