@@ -739,7 +739,142 @@ class Unpickler {
   std::vector<Converted> converted_;
 };
 
+// Protocol-2 opcodes as pickle.py names them; the unpickler above reads them all.
+class Pickler {
+ public:
+  std::string Run(const PyValue& value) {
+    out_ = "\x80\x02";  // PROTO 2
+    Save(value);
+    out_ += '.';  // STOP
+    return out_;
+  }
+
+ private:
+  void Save(const PyValue& value) {
+    switch (value.kind()) {
+      case PyValue::Kind::kNone:
+        out_ += 'N';
+        return;
+      case PyValue::Kind::kBool:
+        out_ += value.AsBool() ? '\x88' : '\x89';  // NEWTRUE, NEWFALSE
+        return;
+      case PyValue::Kind::kInt:
+        SaveInt(value.AsInt());
+        return;
+      case PyValue::Kind::kFloat:
+        out_ += 'G';  // BINFLOAT: big-endian IEEE double
+        AppendBigEndian(std::bit_cast<uint64_t>(value.AsDouble()));
+        return;
+      case PyValue::Kind::kStr:
+        out_ += 'X';  // BINUNICODE
+        AppendLittleEndian(value.AsString().size(), 4);
+        out_ += value.AsString();
+        Memoise();
+        return;
+      case PyValue::Kind::kList:
+        out_ += ']';  // EMPTY_LIST
+        Memoise();
+        SaveBatch(value.Items(), 'a', 'e');  // APPEND, APPENDS
+        return;
+      case PyValue::Kind::kTuple:
+        SaveTuple(value.Items());
+        return;
+      case PyValue::Kind::kDict:
+        SaveDict(value.Entries());
+        return;
+      case PyValue::Kind::kBytes:
+      case PyValue::Kind::kNdArray:
+        break;
+    }
+    throw InputError(fmt::format(
+        "EncodePickle: expected None, bool, int, float, str, list, tuple or dict, found {}",
+        value.TypeName()));
+  }
+
+  void SaveInt(int64_t v) {
+    if (v >= 0 && v <= 0xff) {
+      out_ += 'K';  // BININT1
+      AppendLittleEndian(static_cast<uint64_t>(v), 1);
+    } else if (v >= 0 && v <= 0xffff) {
+      out_ += 'M';  // BININT2
+      AppendLittleEndian(static_cast<uint64_t>(v), 2);
+    } else if (v >= INT32_MIN && v <= INT32_MAX) {
+      out_ += 'J';  // BININT
+      AppendLittleEndian(static_cast<uint32_t>(static_cast<int32_t>(v)), 4);
+    } else {
+      // LONG1: the shortest little-endian two's complement that keeps the sign.
+      int n = 1;
+      while (n < 8 && (v >> (8 * n - 1)) != 0 && (v >> (8 * n - 1)) != -1) ++n;
+      out_ += '\x8a';
+      out_ += static_cast<char>(n);
+      AppendLittleEndian(static_cast<uint64_t>(v), n);
+    }
+  }
+
+  void SaveTuple(const std::vector<PyValue>& items) {
+    if (items.empty()) {
+      out_ += ')';  // EMPTY_TUPLE, never memoised
+      return;
+    }
+    if (items.size() > 3) out_ += '(';  // MARK
+    for (const PyValue& item : items) Save(item);
+    constexpr char kTupleN[] = {'\x85', '\x86', '\x87'};  // TUPLE1..3
+    out_ += items.size() > 3 ? 't' : kTupleN[items.size() - 1];
+    Memoise();
+  }
+
+  void SaveDict(const PyValue::DictEntries& entries) {
+    out_ += '}';  // EMPTY_DICT
+    Memoise();
+    for (size_t start = 0; start < entries.size(); start += kBatch) {
+      const size_t end = std::min(entries.size(), start + kBatch);
+      if (end - start > 1) out_ += '(';
+      for (size_t i = start; i < end; ++i) {
+        Save(entries[i].first);
+        Save(entries[i].second);
+      }
+      out_ += end - start > 1 ? 'u' : 's';  // SETITEMS, SETITEM
+    }
+  }
+
+  // Lists go in batches as pickle.py's _batch_appends writes them.
+  void SaveBatch(const std::vector<PyValue>& items, char one, char many) {
+    for (size_t start = 0; start < items.size(); start += kBatch) {
+      const size_t end = std::min(items.size(), start + kBatch);
+      if (end - start > 1) out_ += '(';
+      for (size_t i = start; i < end; ++i) Save(items[i]);
+      out_ += end - start > 1 ? many : one;
+    }
+  }
+
+  // pickle.py memoises every container and str it writes; matching it keeps
+  // the bytes equal to Python's for trees without shared objects.
+  void Memoise() {
+    if (memo_size_ < 256) {
+      out_ += 'q';  // BINPUT
+      AppendLittleEndian(memo_size_, 1);
+    } else {
+      out_ += 'r';  // LONG_BINPUT
+      AppendLittleEndian(memo_size_, 4);
+    }
+    ++memo_size_;
+  }
+
+  void AppendLittleEndian(uint64_t v, int bytes) {
+    for (int i = 0; i < bytes; ++i) out_ += static_cast<char>((v >> (8 * i)) & 0xff);
+  }
+  void AppendBigEndian(uint64_t v) {
+    for (int i = 7; i >= 0; --i) out_ += static_cast<char>((v >> (8 * i)) & 0xff);
+  }
+
+  static constexpr size_t kBatch = 1000;  // pickle.py's _BATCHSIZE
+  std::string out_;
+  uint64_t memo_size_ = 0;
+};
+
 }  // namespace
+
+std::string EncodePickle(const PyValue& value) { return Pickler().Run(value); }
 
 PyValue Unpickle(std::string_view bytes, const std::string& source_name, size_t base_offset) {
   return Unpickler(bytes, source_name, base_offset).Run();

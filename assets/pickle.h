@@ -20,4 +20,11 @@ namespace gd::assets {
 // Byte offsets count from `base_offset`, the stream's position in its file.
 PyValue Unpickle(std::string_view bytes, const std::string& source_name, size_t base_offset = 0);
 
+// Writes plain data as pickle.dumps(value, protocol=2) does for the same
+// objects (every str, list, tuple and dict memoised, none shared): None, bool,
+// int, float, str, list, tuple and dict, so that small Python-side files
+// (TaskGrasp's misc.pkl) can be generated. Bytes and NumPy arrays, which
+// protocol 2 writes through globals, throw gd::InputError naming the type.
+std::string EncodePickle(const PyValue& value);
+
 }  // namespace gd::assets

@@ -558,3 +558,60 @@ TEST(Unpickle, RandomByteFlipsNeverCrash) {
   EXPECT_GT(loaded, 0);
   EXPECT_GT(refused, 0);
 }
+
+namespace {
+
+using gd::assets::EncodePickle;
+
+TEST(EncodePickleTest, MatchesPythonProtocol2Bytes) {
+  // pickle.dumps((None, None, None, {'009_pan': 'saucepan.n.01',
+  //               '124_paint_roller': 'paint_roller.n.01'}), protocol=2)
+  const PyValue misc = PyValue::Tuple(
+      {PyValue(), PyValue(), PyValue(),
+       PyValue::Dict({{PyValue::Str("009_pan"), PyValue::Str("saucepan.n.01")},
+                      {PyValue::Str("124_paint_roller"), PyValue::Str("paint_roller.n.01")}})});
+  EXPECT_EQ(EncodePickle(misc),
+            FromHex("8002284e4e4e7d71002858070000003030395f70616e7101580d000000736175636570616e2e"
+                    "6e2e3031710258100000003132345f7061696e745f726f6c6c6572710358110000007061696e"
+                    "745f726f6c6c65722e6e2e30317104757471052e"));
+  // pickle.dumps([1, -1, 300, 70000, 2**40, 0.5, True, 'é', (1,), {}], protocol=2)
+  const PyValue list = PyValue::List(
+      {PyValue::Int(1), PyValue::Int(-1), PyValue::Int(300), PyValue::Int(70000),
+       PyValue::Int(int64_t{1} << 40), PyValue::Float(0.5), PyValue::Bool(true),
+       PyValue::Str("\xc3\xa9"), PyValue::Tuple({PyValue::Int(1)}), PyValue::Dict({})});
+  EXPECT_EQ(EncodePickle(list),
+            FromHex("80025d7100284b014affffffff4d2c014a701101008a06000000000001473fe000000000000088"
+                    "5802000000c3a971014b018571027d7103652e"));
+}
+
+TEST(EncodePickleTest, ReadsBackThroughUnpickle) {
+  std::vector<PyValue> many;
+  for (int i = 0; i < 1001; ++i) many.push_back(PyValue::Int(i * 1000003));
+  const PyValue value = PyValue::Dict(
+      {{PyValue::Str("many"), PyValue::List(many)},
+       {PyValue::Str("mixed"),
+        PyValue::Tuple({PyValue(), PyValue::Bool(false), PyValue::Int(-(int64_t{1} << 62)),
+                        PyValue::Float(-1.25), PyValue::Str("x")})}});
+  const PyValue back = Unpickle(EncodePickle(value), "encoded.pkl");
+  const PyValue& list = back.At("many");
+  ASSERT_EQ(list.Items().size(), 1001u);
+  EXPECT_EQ(list.Items()[1000].AsInt(), 1000 * int64_t{1000003});
+  const std::vector<PyValue>& mixed = back.At("mixed").Items();
+  ASSERT_EQ(mixed.size(), 5u);
+  EXPECT_TRUE(mixed[0].IsNone());
+  EXPECT_FALSE(mixed[1].AsBool());
+  EXPECT_EQ(mixed[2].AsInt(), -(int64_t{1} << 62));
+  EXPECT_EQ(mixed[3].AsDouble(), -1.25);
+  EXPECT_EQ(mixed[4].AsString(), "x");
+}
+
+TEST(EncodePickleTest, RefusesWhatProtocol2WritesThroughGlobals) {
+  try {
+    EncodePickle(PyValue::List({PyValue::Bytes("ab")}));
+    FAIL() << "bytes were encoded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("found bytes"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
