@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -9,6 +10,11 @@
 #include "assets/io.h"
 
 namespace gd::assets {
+namespace {
+
+bool KnownPer(const std::string& per) { return per == "piece" || per == "face" || per == "point"; }
+
+}  // namespace
 
 PartLabels ReadPartLabels(const std::filesystem::path& path, const std::string& expected_per,
                           size_t expected_count) {
@@ -61,6 +67,40 @@ PartLabels ReadPartLabels(const std::filesystem::path& path, const std::string& 
     }
   }
   return result;
+}
+
+void WritePartLabels(const std::filesystem::path& path, const PartLabels& labels,
+                     const std::string& per) {
+  if (!KnownPer(per)) {
+    throw InputError(fmt::format(
+        "{}: 'per': expected \"piece\", \"face\" or \"point\", found \"{}\"", path.string(), per));
+  }
+  std::vector<std::string> parts = labels.parts;
+  const std::set<std::string> distinct(labels.labels.begin(), labels.labels.end());
+  if (parts.empty()) {
+    parts.assign(distinct.begin(), distinct.end());
+  } else {
+    const std::set<std::string> known(parts.begin(), parts.end());
+    for (const std::string& label : distinct) {
+      if (!known.count(label)) {
+        throw InputError(fmt::format("{}: label '{}' is not in 'parts'", path.string(), label));
+      }
+    }
+  }
+  // nlohmann's pretty printer would sort the keys and spread "parts" over
+  // lines; this layout keeps the header on top and one label per line.
+  const auto quoted = [](const std::string& s) { return nlohmann::json(s).dump(); };
+  std::string text =
+      fmt::format("{{\n  \"schema\": 1,\n  \"per\": {},\n  \"parts\": [", quoted(per));
+  for (size_t i = 0; i < parts.size(); ++i) text += (i ? ", " : "") + quoted(parts[i]);
+  text += "],\n  \"labels\": [";
+  for (size_t i = 0; i < labels.labels.size(); ++i)
+    text += (i ? ",\n    " : "\n    ") + quoted(labels.labels[i]);
+  text += labels.labels.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  out.close();
+  if (!out) throw InputError(fmt::format("{}: cannot write", path.string()));
 }
 
 }  // namespace gd::assets

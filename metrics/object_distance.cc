@@ -176,7 +176,7 @@ ObjectDistance::Gap ObjectDistance::GeomGap(const mjModel* m, const mjData* d, i
                                             const Eigen::Isometry3d& X_OW) const {
   const Eigen::Isometry3d X_OG = X_OW * GeomPose(d, g);
   const std::shared_ptr<fcl::CollisionGeometryd> shape = FclShape(m, g);
-  if (!shape) return {std::numeric_limits<double>::infinity(), {}, {}};
+  if (!shape) return {std::numeric_limits<double>::infinity(), {}, {}, -1};
   fcl::Transform3d X = fcl::Transform3d::Identity();
   X.linear() = X_OG.linear();
   X.translation() = X_OG.translation();
@@ -184,9 +184,26 @@ ObjectDistance::Gap ObjectDistance::GeomGap(const mjModel* m, const mjData* d, i
   fcl::DistanceRequestd request(true);
   fcl::DistanceResultd result;
   fcl::distance(&impl_->object, &probe, request, result);
-  Gap gap{result.min_distance, result.nearest_points[1], result.nearest_points[0]};
+  // The object is o1 of the query, so b1 is its triangle: FCL numbers a
+  // BVH's primitives in the order they were added, which is pieces in order.
+  Gap gap{result.min_distance, result.nearest_points[1], result.nearest_points[0],
+          static_cast<int>(result.b1)};
   if (gap.distance > 0 && Depth(X_OG.translation()) > 0) gap.distance = 0;  // wholly inside
   return gap;
+}
+
+int ObjectDistance::num_faces() const { return impl_->bvh->num_tris; }
+
+std::vector<int> ObjectDistance::ContactsPerFace(const mjModel* m, const mjData* d,
+                                                 const std::vector<int>& geoms,
+                                                 const Eigen::Isometry3d& X_OW,
+                                                 double max_distance) const {
+  std::vector<int> counts(num_faces(), 0);
+  for (int g : geoms) {
+    const Gap gap = GeomGap(m, d, g, X_OW);
+    if (gap.face >= 0 && gap.distance <= max_distance) ++counts[gap.face];
+  }
+  return counts;
 }
 
 double ObjectDistance::GeomSignedDistance(const mjModel* m, const mjData* d, int g,

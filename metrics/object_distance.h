@@ -40,8 +40,23 @@ class ObjectDistance {
   struct Gap {
     double distance = 0;  // m, <= 0 when the geom touches or penetrates (points then undefined)
     Eigen::Vector3d p_geom = Eigen::Vector3d::Zero(), p_object = Eigen::Vector3d::Zero();
+    // The object's triangle nearest the geom, indexed over the pieces in
+    // order (piece 0's faces first: the order of per-face part labels); for a
+    // geom crossing the surface, one of the triangles it crosses. -1 for
+    // geom types FCL does not take.
+    int face = -1;
   };
   Gap GeomGap(const mjModel* m, const mjData* d, int geom, const Eigen::Isometry3d& X_OW) const;
+
+  // Triangles over all pieces, the length of ContactsPerFace's result.
+  int num_faces() const;
+
+  // The per-face counterpart of SuccessResult::contacts_per_piece: for each
+  // triangle, how many of `geoms` (a scene's hand geoms) lie within
+  // `max_distance` (m) of the object with that triangle nearest; each such
+  // geom counts once. Feeds PartIdentification with per-face labels.
+  std::vector<int> ContactsPerFace(const mjModel* m, const mjData* d, const std::vector<int>& geoms,
+                                   const Eigen::Isometry3d& X_OW, double max_distance) const;
 
  private:
   struct Impl;

@@ -5,8 +5,13 @@
 
 #include <CLI/CLI.hpp>
 #include <iostream>
+#include <map>
 
 #include "assets/error.h"
+#include "assets/mesh.h"
+#include "assets/npy.h"
+#include "assets/part_labels.h"
+#include "assets/part_regions.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "harness/inspect.h"
 #include "harness/runner.h"
@@ -43,6 +48,55 @@ int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options) {
       report.trials_in_suite, report.trials_in_shard, report.already_done, report.ran,
       report.errors, report.seconds, options.out.string());
   return 0;
+}
+
+// `assets label-parts`: labels an object's pieces, faces or points by a
+// regions file, writes parts.json and prints how many elements each part got.
+void LabelParts(const fs::path& regions_path, const fs::path& object, const std::string& per,
+                fs::path out) {
+  const gd::assets::PartRegions regions = gd::assets::ReadPartRegions(regions_path);
+  std::error_code ec;
+  const bool is_scan_folder = fs::is_directory(object, ec);
+  const fs::path file = is_scan_folder ? object / "fused_pc_clean.npy" : object;
+  const bool is_cloud = file.extension() == ".npy";
+  if (is_cloud != (per == "point")) {
+    throw gd::InputError(fmt::format(
+        "{}: --per {} needs {}, found {}", object.string(), per,
+        per == "point" ? "a point cloud (a TaskGrasp scan)" : "a mesh",
+        is_cloud ? "a point cloud (use --per point)" : "a mesh (use --per piece or face)"));
+  }
+  gd::assets::PartLabels labels;
+  if (is_cloud) {
+    const gd::assets::NdArray array = gd::assets::ReadNpy(file);
+    if (array.IsObject() || array.shape.size() != 2 || array.shape[1] != 6 || array.shape[0] < 1) {
+      throw gd::InputError(fmt::format("{}: expected a numeric (N, 6) array, N ≥ 1, found {} {}",
+                                       file.string(), array.dtype, array.ShapeString()));
+    }
+    const std::vector<double> values = array.ToDoubles();
+    const Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic>> rows(values.data(), 6,
+                                                                          array.shape[0]);
+    // The frame TaskGraspDataset::LoadCloud centres the scan in, which the
+    // regions are written in.
+    const Eigen::Matrix3Xd p_O = rows.topRows<3>().colwise() - rows.topRows<3>().rowwise().mean();
+    labels.labels = gd::assets::LabelPoints(regions, p_O);
+  } else {
+    const std::vector<gd::assets::TriangleMesh> pieces = gd::assets::ReadMeshGroups(file);
+    labels.labels = per == "face" ? gd::assets::LabelMeshFaces(regions, pieces)
+                                  : gd::assets::LabelMeshPieces(regions, pieces);
+  }
+  labels.parts = regions.PartNames();
+  if (out.empty()) out = file.parent_path() / "parts.json";
+  gd::assets::WritePartLabels(out, labels, per);
+
+  std::map<std::string, size_t> counts;
+  for (const std::string& label : labels.labels) ++counts[label];
+  std::cout << fmt::format("{} {}s of {} by {}:\n", labels.labels.size(), per, file.string(),
+                           regions_path.string());
+  for (const std::string& part : labels.parts) {
+    std::cout << fmt::format("  {:<16} {:>8}  {:5.1f} %\n", part, counts[part],
+                             100.0 * counts[part] / std::max<size_t>(1, labels.labels.size()));
+  }
+  std::cerr << fmt::format("wrote {}\n", out.string());
 }
 
 }  // namespace
@@ -146,6 +200,30 @@ int main(int argc, char** argv) {
       "Write the embedded mini suite's objects (DexGraspNet layout, with part labels)");
   std::string mini_dir;
   make_mini->add_option("DIR", mini_dir, "Output folder")->required();
+  CLI::App* label_parts = assets->add_subcommand(
+      "label-parts",
+      "Label an object's pieces, faces or points by geometric regions (YAML, object frame, "
+      "metres; see README) and write parts.json");
+  std::string regions_file, label_object, label_per, label_out;
+  label_parts->add_option("REGIONS", regions_file, "Regions file (YAML)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  label_parts
+      ->add_option("OBJECT", label_object,
+                   "A mesh file (each OBJ group a piece, e.g. DexGraspNet's "
+                   "coacd/decomposed.obj), or a TaskGrasp scan: fused_pc_clean.npy or its "
+                   "folder (points centred as the TaskGrasp reader does)")
+      ->required()
+      ->check(CLI::ExistingPath);
+  label_parts
+      ->add_option("--per", label_per,
+                   "piece: each mesh piece takes the label covering most of its area; face: each "
+                   "triangle by its centroid; point: each cloud point")
+      ->required()
+      ->check(CLI::IsMember({"piece", "face", "point"}));
+  label_parts->add_option("--out", label_out,
+                          "Output file (default: parts.json beside the object, where the "
+                          "readers look for it)");
 
   try {
     app.parse(argc, argv);
@@ -219,6 +297,8 @@ int main(int argc, char** argv) {
     } else if (make_mini->parsed()) {
       gd::benchmarks::WriteMiniSuite(mini_dir);
       std::cerr << fmt::format("wrote the mini suite to {}\n", mini_dir);
+    } else if (label_parts->parsed()) {
+      LabelParts(regions_file, label_object, label_per, label_out);
     }
   } catch (const gd::InputError& e) {
     std::cerr << "gdbench: error: " << e.what() << "\n";

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <numeric>
+#include <string>
+#include <vector>
+
 #include "assets/mujoco_util.h"
+#include "metrics/success_protocol.h"
 #include "tests/support/meshes.h"
 
 namespace {
@@ -45,6 +50,68 @@ TEST(ObjectDistanceTest, GeomDistancesMatchGeometry) {
   EXPECT_NEAR(distance.GeomSignedDistance(m.get(), d.get(), 1, X_OW), -0.3, 2e-3);
   // A small box wholly inside touches no triangle, yet its surface lies 0.45 deep.
   EXPECT_NEAR(distance.GeomSignedDistance(m.get(), d.get(), 2, X_OW), -0.45, 1e-9);
+}
+
+// Whether face f of `mesh` lies in the plane coordinate[axis] = value and
+// holds (u, v), the point's other two coordinates in axis order.
+bool FaceHolds(const gd::assets::TriangleMesh& mesh, int f, int axis, double value, double u,
+               double v) {
+  const int iu = (axis + 1) % 3, iv = (axis + 2) % 3;
+  Eigen::Vector3d c[3];
+  for (int i = 0; i < 3; ++i) {
+    c[i] = mesh.vertices.col(mesh.faces(i, f));
+    if (c[i][axis] != value) return false;
+  }
+  const auto side = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return (b[iu] - a[iu]) * (v - a[iv]) - (b[iv] - a[iv]) * (u - a[iu]);
+  };
+  const double s0 = side(c[0], c[1]), s1 = side(c[1], c[2]), s2 = side(c[2], c[0]);
+  return (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+}
+
+TEST(ObjectDistanceTest, ContactsPerFaceNameTheNearestTriangle) {
+  gd::assets::InstallMujocoHandlers();
+  // The unit cube in two pieces split at x = 0.5. A sphere 2 cm above the
+  // top of the second piece at (0.8, 0.3), a box 1 cm off the first piece's
+  // x = 0 side at (y, z) = (0.2, 0.7), both clear of the faces' diagonals;
+  // a sphere far above.
+  const char* xml = R"(<mujoco><worldbody>
+      <geom name="near_top" type="sphere" size="0.05" pos="0.8 0.3 1.07"/>
+      <geom name="near_side" type="box" size="0.02 0.02 0.02" pos="-0.03 0.2 0.7"/>
+      <geom name="far" type="sphere" size="0.05" pos="0.8 0.3 1.5"/>
+    </worldbody></mujoco>)";
+  gd::assets::ModelPtr m = gd::assets::CompileMjcf(xml, {}, "inline");
+  gd::assets::DataPtr d(mj_makeData(m.get()));
+  mj_kinematics(m.get(), d.get());
+  const std::vector<gd::assets::TriangleMesh> pieces = {BoxMesh({0, 0, 0}, {0.5, 1, 1}),
+                                                        BoxMesh({0.5, 0, 0}, {1, 1, 1})};
+  const gd::metrics::ObjectDistance distance(pieces);
+  ASSERT_EQ(distance.num_faces(), 24);
+  const Eigen::Isometry3d X_OW = Eigen::Isometry3d::Identity();
+
+  const gd::metrics::ObjectDistance::Gap gap = distance.GeomGap(m.get(), d.get(), 0, X_OW);
+  EXPECT_NEAR(gap.distance, 0.02, 1e-6);
+  ASSERT_GE(gap.face, 12);
+  EXPECT_TRUE(FaceHolds(pieces[1], gap.face - 12, 2, 1.0, 0.8, 0.3)) << gap.face;
+
+  const std::vector<int> counts = distance.ContactsPerFace(m.get(), d.get(), {0, 1, 2}, X_OW, 0.03);
+  ASSERT_EQ(counts.size(), 24u);
+  std::vector<std::string> labels;
+  for (int f = 0; f < 24; ++f) {
+    const bool top = f >= 12 && FaceHolds(pieces[1], f - 12, 2, 1.0, 0.8, 0.3);
+    const bool side = f < 12 && FaceHolds(pieces[0], f, 0, 0.0, 0.2, 0.7);
+    EXPECT_EQ(counts[f], top || side ? 1 : 0) << "face " << f;
+    labels.push_back(top ? "top" : side ? "side" : "body");
+  }
+  // Nearer than 2 cm only the box counts.
+  const std::vector<int> tight = distance.ContactsPerFace(m.get(), d.get(), {0, 1, 2}, X_OW, 0.015);
+  EXPECT_EQ(std::accumulate(tight.begin(), tight.end(), 0), 1);
+
+  // The per-face counts plug into PIA as per-piece counts do: half the
+  // contacts on the part is enough.
+  EXPECT_EQ(gd::metrics::PartIdentification(counts, labels, "top"), 1.0);
+  EXPECT_EQ(gd::metrics::PartIdentification(tight, labels, "top"), 0.0);
+  EXPECT_EQ(gd::metrics::PartIdentification(tight, labels, "side"), 1.0);
 }
 
 }  // namespace
