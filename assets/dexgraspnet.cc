@@ -125,8 +125,8 @@ DexGraspNetObject DexGraspNetDataset::LoadObject(const std::string& code) const 
   const fs::path parts = object.mesh_path.parent_path() / "parts.json";
   std::error_code ec;
   if (fs::is_regular_file(parts, ec)) {
-    PartLabels labels = ReadPartLabels(parts, "piece", object.pieces.size());
-    object.piece_labels = std::move(labels.labels);
+    PartLabels labels = ReadMeshPartLabels(parts, object.pieces);
+    (labels.per == "face" ? object.face_labels : object.piece_labels) = std::move(labels.labels);
     object.part_names = std::move(labels.parts);
   }
   return object;

@@ -40,7 +40,10 @@ struct DexGraspNetObject {
   std::string code;
   std::filesystem::path mesh_path;
   std::vector<TriangleMesh> pieces;
-  std::vector<std::string> piece_labels;  // empty, or one per piece
+  // From parts.json beside the mesh: a label per piece, or per face (then
+  // piece_labels is empty); both empty without the file.
+  std::vector<std::string> piece_labels;
+  std::vector<std::string> face_labels;
   std::vector<std::string> part_names;
 
   std::vector<TriangleMesh> ScaledPieces(double scale) const;

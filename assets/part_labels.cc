@@ -8,6 +8,7 @@
 
 #include "assets/error.h"
 #include "assets/io.h"
+#include "assets/mesh.h"
 
 namespace gd::assets {
 namespace {
@@ -46,6 +47,7 @@ PartLabels ReadPartLabels(const std::filesystem::path& path, const std::string& 
     return out;
   };
   PartLabels result;
+  result.per = expected_per;
   if (!j.contains("labels"))
     throw InputError(fmt::format("{}: key 'labels': missing", path.string()));
   result.labels = string_list("labels");
@@ -67,6 +69,20 @@ PartLabels ReadPartLabels(const std::filesystem::path& path, const std::string& 
     }
   }
   return result;
+}
+
+PartLabels ReadMeshPartLabels(const std::filesystem::path& path,
+                              const std::vector<TriangleMesh>& pieces) {
+  std::string per = "piece";
+  try {
+    const nlohmann::json j = nlohmann::json::parse(ReadFileBytes(path));
+    if (j.is_object() && j.contains("per") && j["per"] == "face") per = "face";
+  } catch (const nlohmann::json::exception&) {
+    // ReadPartLabels reports it.
+  }
+  size_t faces = 0;
+  for (const TriangleMesh& piece : pieces) faces += static_cast<size_t>(piece.num_faces());
+  return ReadPartLabels(path, per, per == "face" ? faces : pieces.size());
 }
 
 void WritePartLabels(const std::filesystem::path& path, const PartLabels& labels,

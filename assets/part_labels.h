@@ -4,6 +4,8 @@
 #include <string>
 #include <vector>
 
+#include "assets/mesh.h"
+
 namespace gd::assets {
 
 // A part label per element of an object, from `parts.json` (ours):
@@ -14,6 +16,7 @@ namespace gd::assets {
 // points ("point"). "parts" is optional (default: the distinct labels, sorted)
 // and every label must be in it.
 struct PartLabels {
+  std::string per;  // "piece", "face" or "point"
   std::vector<std::string> labels;
   std::vector<std::string> parts;
 };
@@ -22,6 +25,11 @@ struct PartLabels {
 // `expected_count` labels. Throws gd::InputError naming the file and key.
 PartLabels ReadPartLabels(const std::filesystem::path& path, const std::string& expected_per,
                           size_t expected_count);
+
+// A mesh's labels, per piece or per face, whichever the file says; the
+// count is checked against `pieces` accordingly.
+PartLabels ReadMeshPartLabels(const std::filesystem::path& path,
+                              const std::vector<TriangleMesh>& pieces);
 
 // Writes `labels` in the format above, one label per line so that files diff
 // well; "parts" is written as given, or as the distinct labels, sorted, when

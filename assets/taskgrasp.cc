@@ -209,6 +209,54 @@ std::vector<TaskGraspStage1Entry> TaskGraspDataset::Stage1() const {
   return entries;
 }
 
+std::optional<TaskGraspMesh> TaskGraspDataset::LoadMesh(const std::string& object,
+                                                        const Eigen::Vector3d& mean) const {
+  const fs::path folder = root_ / "scans" / object;
+  std::error_code ec;
+  if (!fs::is_regular_file(folder / "mesh.obj", ec)) return std::nullopt;
+  TaskGraspMesh mesh;
+  mesh.path = folder / "mesh.obj";
+  mesh.pieces = ReadMeshGroups(mesh.path);
+  for (TriangleMesh& piece : mesh.pieces) piece.vertices.colwise() -= mean;
+  if (fs::is_regular_file(folder / "mesh_parts.json", ec)) {
+    PartLabels labels = ReadMeshPartLabels(folder / "mesh_parts.json", mesh.pieces);
+    (labels.per == "face" ? mesh.face_labels : mesh.piece_labels) = std::move(labels.labels);
+  }
+  return mesh;
+}
+
+std::map<std::string, std::map<std::string, std::string>> TaskGraspDataset::TaskParts() const {
+  const fs::path path = root_ / "task_parts.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) return {};
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(ReadFileBytes(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(fmt::format("{}: not JSON: {}", path.string(), e.what()));
+  }
+  if (!doc.is_object() || doc.value("schema", 0) != 1 || !doc.contains("objects") ||
+      !doc["objects"].is_object()) {
+    throw InputError(fmt::format(
+        "{}: expected {{\"schema\": 1, \"objects\": {{object: {{task: part}}}}}}", path.string()));
+  }
+  std::map<std::string, std::map<std::string, std::string>> parts;
+  for (const auto& [object, tasks] : doc["objects"].items()) {
+    if (!tasks.is_object()) {
+      throw InputError(fmt::format("{}: key 'objects.{}': expected {{task: part}}, found {}",
+                                   path.string(), object, tasks.dump()));
+    }
+    for (const auto& [task, part] : tasks.items()) {
+      if (!part.is_string()) {
+        throw InputError(fmt::format("{}: key 'objects.{}.{}': expected a part name, found {}",
+                                     path.string(), object, task, part.dump()));
+      }
+      parts[object][task] = part.get<std::string>();
+    }
+  }
+  return parts;
+}
+
 std::map<std::string, std::string> TaskGraspDataset::WordNetClasses() const {
   const fs::path path = root_ / "misc.pkl";
   const PyValue misc = Unpickle(ReadFileBytes(path), path.string());

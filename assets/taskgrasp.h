@@ -3,9 +3,12 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "assets/mesh.h"
 
 namespace gd::assets {
 
@@ -29,6 +32,15 @@ struct TaskGraspCloud {
   // From `scans/<obj>/parts.json` (ours): empty when absent, else one per point.
   std::vector<std::string> point_labels;
   std::vector<std::string> part_names;
+};
+
+// Ours, optional: an object's surface for simulation, which TaskGrasp does
+// not ship (the mini suite writes one; users may add reconstructions).
+struct TaskGraspMesh {
+  std::vector<TriangleMesh> pieces;       // convex pieces, metres, in the centred frame O
+  std::vector<std::string> piece_labels;  // from mesh_parts.json: empty, or one per piece
+  std::vector<std::string> face_labels;   // or one per face
+  std::filesystem::path path;
 };
 
 // One line of `task1_results.txt`: the Stage-1 verdict on an (object, task) pair.
@@ -76,6 +88,16 @@ class TaskGraspDataset {
 
   std::vector<TaskGraspLabel> Labels() const;        // task2_results.txt, every line
   std::vector<TaskGraspStage1Entry> Stage1() const;  // task1_results.txt
+  // `scans/<obj>/mesh.obj` (ours, optional): one OBJ group per convex piece,
+  // in the scan frame like the cloud, moved into O by the cloud's `mean`;
+  // `scans/<obj>/mesh_parts.json` beside it labels the pieces or faces. nullopt when
+  // the object has no mesh.
+  std::optional<TaskGraspMesh> LoadMesh(const std::string& object,
+                                        const Eigen::Vector3d& mean) const;
+  // `task_parts.json` (ours, optional): which part of each object a task
+  // grasps, for Part Identification: {"schema": 1, "objects": {"<obj>":
+  // {"<task>": "<part>"}}}. Empty when the file is absent.
+  std::map<std::string, std::map<std::string, std::string>> TaskParts() const;
   // misc.pkl's 4th item: instance id → WordNet synset ('009_pan' → 'saucepan.n.01').
   std::map<std::string, std::string> WordNetClasses() const;
   // One entry of WordNetClasses(); throws gd::InputError when the object has none.

@@ -866,4 +866,19 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
   return result;
 }
 
+std::vector<double> CloseHandAt(const assets::HandModel& hand, const GraspTarget& target,
+                                const Eigen::Isometry3d& X_OR,
+                                const HeuristicGraspOptions& options) {
+  if (target.piece_labels.size() != target.pieces_O.size() ||
+      std::find(target.piece_labels.begin(), target.piece_labels.end(), target.part) ==
+          target.piece_labels.end()) {
+    throw InputError(fmt::format("closing the hand: no piece of {} is labelled '{}'",
+                                 target.pieces_O.size(), target.part));
+  }
+  SearchScene search(hand, target, /*table=*/false);
+  const std::vector<double> q_open = OpenConfiguration(hand);
+  const ClosingPlan closing = FindClosingJoints(search, hand, q_open, IsJaw(hand));
+  return Close(search, hand, X_OR, q_open, closing, MeasurePart(target).centroid, options);
+}
+
 }  // namespace gd::harness

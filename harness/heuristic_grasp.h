@@ -130,4 +130,13 @@ struct HeuristicGraspResult {
 HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const GraspTarget& target,
                                         const HeuristicGraspOptions& options = {});
 
+// Step 3 alone: closes the open hand at the fixed root pose X_OR (object
+// frame) until its links touch the object, with no table; the thumb aims at
+// the task part's centroid. For grasps that come with a pose but no joint
+// values (TaskGrasp's candidates, a jaw's free-form pose). Returns joint
+// values in HandModel::joints order, coupled joints included.
+std::vector<double> CloseHandAt(const assets::HandModel& hand, const GraspTarget& target,
+                                const Eigen::Isometry3d& X_OR,
+                                const HeuristicGraspOptions& options = {});
+
 }  // namespace gd::harness

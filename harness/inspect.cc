@@ -75,12 +75,16 @@ std::string InspectAssets(const fs::path& path) {
     for (const std::string& code : codes) {
       const assets::DexGraspNetObject object = dataset.LoadObject(code);
       out += fmt::format("  {}\n    mesh: {}\n", code, DescribeMeshGroups(object.pieces));
-      if (!object.piece_labels.empty()) {
+      const bool per_face = !object.face_labels.empty();
+      if (per_face || !object.piece_labels.empty()) {
         std::map<std::string, int> counts;
-        for (const std::string& label : object.piece_labels) counts[label]++;
+        for (const std::string& label : per_face ? object.face_labels : object.piece_labels)
+          counts[label]++;
         std::string parts;
-        for (const auto& [label, n] : counts)
-          parts += fmt::format("{}{} ({} pieces)", parts.empty() ? "" : ", ", label, n);
+        for (const auto& [label, n] : counts) {
+          parts += fmt::format("{}{} ({} {})", parts.empty() ? "" : ", ", label, n,
+                               per_face ? "faces" : "pieces");
+        }
         out += "    parts: " + parts + "\n";
       }
       out += "    grasps: " +

@@ -9,16 +9,21 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <random>
 #include <sstream>
 #include <thread>
 
 #include "assets/dexgraspnet.h"
 #include "assets/error.h"
 #include "assets/io.h"
+#include "assets/taskgrasp.h"
 #include "benchmarks/mini/mini_suite.h"
+#include "benchmarks/mini/mini_taskgrasp.h"
 #include "harness/heuristic_grasp.h"
 #include "harness/progress.h"
+#include "metrics/cloud_grasp.h"
 #include "metrics/success_protocol.h"
+#include "metrics/taskgrasp_protocol.h"
 #include "results/run_dir.h"
 #include "results/run_store.h"
 
@@ -40,6 +45,11 @@ struct ObjectEntry {
   double mass_kg = 0;  // > 0: the asset's own mass, used instead of the protocol's density
   std::vector<assets::GraspRecord> grasps;
   std::string input_hash;
+  // TaskGrasp benchmarks: the scan (centred frame O) and the annotated
+  // candidates X_OT (TaskGrasp's gripper convention); `pieces` is the
+  // optional mesh, `tasks` the task → part table.
+  std::optional<assets::TaskGraspCloud> cloud;
+  std::map<int, Eigen::Isometry3d> candidates_X_OT;
 };
 
 struct SceneEntry {
@@ -88,6 +98,16 @@ class OnceCache {
   std::map<std::string, Entry> entries_;
 };
 
+metrics::TaskGraspEvalSet TaskGraspEvalSetOf(const BenchmarkSpec& spec) {
+  if (spec.root.empty()) {
+    throw InputError(fmt::format(
+        "benchmark {}: no root (mini-taskgrasp's tree is written by RunSuite, or WithMiniInputs)",
+        spec.name));
+  }
+  return metrics::LoadTaskGraspEvalSet(assets::TaskGraspDataset(spec.root), spec.split[0],
+                                       spec.split[2] - '0');
+}
+
 class TrialContext {
  public:
   explicit TrialContext(const Suite& suite) : suite_(suite) {}
@@ -107,6 +127,23 @@ class TrialContext {
     return objects_.Get(fmt::format("{}|{}", benchmark, code), [&] {
       const BenchmarkSpec& spec = suite_.benchmarks[benchmark];
       ObjectEntry entry;
+      if (spec.IsTaskGrasp()) {
+        const assets::TaskGraspDataset dataset(spec.root);
+        entry.cloud = dataset.LoadCloud(code);
+        entry.input_hash = FileHash(spec.root / "scans" / code / "fused_pc_clean.npy");
+        for (int id = 0; id < assets::kTaskGraspGraspsPerObject; ++id)
+          entry.candidates_X_OT[id] = dataset.LoadGrasp(code, id);
+        if (auto mesh = dataset.LoadMesh(code, entry.cloud->mean)) {
+          entry.pieces = std::move(mesh->pieces);
+          entry.piece_labels = std::move(mesh->piece_labels);
+          entry.input_hash += "+" + FileHash(mesh->path);
+        }
+        const auto task_parts = dataset.TaskParts();
+        if (auto it = task_parts.find(code); it != task_parts.end()) {
+          for (const auto& [task, part] : it->second) entry.tasks.push_back({task, "", part});
+        }
+        return entry;
+      }
       if (spec.name == "mini") {
         for (const benchmarks::MiniObject& o : MiniObjects()) {
           if (o.code != code) continue;
@@ -138,13 +175,44 @@ class TrialContext {
       scene_object.name = code;
       scene_object.pieces = object.pieces;
       for (assets::TriangleMesh& piece : scene_object.pieces) piece.vertices *= scale;
-      metrics::ApplyToObject(suite_.protocol, scene_object);
+      const metrics::SuccessProtocol& protocol = suite_.ProtocolOf(benchmark);
+      metrics::ApplyToObject(protocol, scene_object);
       if (object.mass_kg > 0) scene_object.mass_kg = object.mass_kg;
       const assets::HandModel& h = Hand(hand);
-      return SceneEntry{assets::CompileScene(h, scene_object,
-                                             metrics::SceneOptionsFor(suite_.protocol, h.control)),
-                        std::make_shared<const metrics::ObjectDistance>(scene_object.pieces)};
+      return SceneEntry{
+          assets::CompileScene(h, scene_object, metrics::SceneOptionsFor(protocol, h.control)),
+          std::make_shared<const metrics::ObjectDistance>(scene_object.pieces)};
     });
+  }
+
+  // The hand alone, posed kinematically against point clouds. CompileScene
+  // needs an object: a fixed 1 cm cube 10 m below the origin, which nothing
+  // reaches.
+  SceneEntry KinematicScene(int hand) {
+    return scenes_.Get(fmt::format("{}|kinematic", hand), [&] {
+      assets::SceneObject stand_in;
+      stand_in.name = "unreachable_stand_in";
+      assets::TriangleMesh cube;
+      cube.vertices.resize(3, 8);
+      for (int v = 0; v < 8; ++v)
+        cube.vertices.col(v) = Eigen::Vector3d((v & 1) ? 0.005 : -0.005, (v & 2) ? 0.005 : -0.005,
+                                               ((v & 4) ? 0.005 : -0.005) - 10);
+      cube.faces.resize(3, 12);
+      cube.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
+          2, 3, 5, 7, 1, 5, 3, 7, 4, 6, 5, 7,            //
+          3, 1, 7, 6, 5, 4, 7, 6, 6, 2, 7, 3;
+      stand_in.pieces = {cube};
+      stand_in.mass_kg = 1;
+      assets::SceneOptions options;
+      options.mount = assets::HandMount::kFree;
+      options.object_free = false;
+      return SceneEntry{assets::CompileScene(Hand(hand), stand_in, options), nullptr};
+    });
+  }
+
+  const metrics::TaskGraspEvalSet& EvalSet(int benchmark) {
+    return eval_sets_.Get(std::to_string(benchmark),
+                          [&] { return TaskGraspEvalSetOf(suite_.benchmarks[benchmark]); });
   }
 
   const std::vector<benchmarks::MiniObject>& MiniObjects() {
@@ -165,6 +233,7 @@ class TrialContext {
   OnceCache<assets::HandModel> hands_;
   OnceCache<ObjectEntry> objects_;
   OnceCache<SceneEntry> scenes_;
+  OnceCache<metrics::TaskGraspEvalSet> eval_sets_;
   std::once_flag mini_once_;
   std::vector<benchmarks::MiniObject> mini_;
 };
@@ -177,6 +246,127 @@ const benchmarks::MiniTask* FindTask(const ObjectEntry& object, const std::strin
 
 // Scratch mjData per compiled scene, owned by one worker thread.
 using DataPool = std::map<const assets::CompiledScene*, assets::DataPtr>;
+
+nlohmann::ordered_json DirectionsJson(const std::vector<metrics::DirectionOutcome>& directions) {
+  nlohmann::ordered_json out = nlohmann::ordered_json::array();
+  for (const metrics::DirectionOutcome& d : directions) {
+    out.push_back({{"direction", {d.direction.x(), d.direction.y(), d.direction.z()}},
+                   {"held", d.held},
+                   {"translation_mm", 1e3 * d.translation},
+                   {"rotation_deg", d.rotation * 180 / M_PI},
+                   {"squeeze_translation_mm", 1e3 * d.squeeze_translation},
+                   {"contact_at_end", d.contact_at_end},
+                   {"fingers_at_end", d.fingers_at_end},
+                   {"duration_s", d.duration}});
+  }
+  return out;
+}
+
+// One (object, task) sample of a TaskGrasp benchmark (README "TaskGrasp"):
+// the method picks a grasp; success is GraspMolmo's (the chosen candidate is
+// labelled 1); PIA counts the cloud points between the pads; a collision
+// diagnostic checks the gripper against the cloud; objects with a mesh also
+// run the benchmark's physics protocol (metrics.physics_success).
+void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext& context,
+                       DataPool& pool, results::TrialRecord& record) {
+  const MethodSpec& method = suite.methods[trial.method];
+  const assets::HandModel& hand = context.Hand(trial.hand);
+  const ObjectEntry& object = context.Object(trial.benchmark, trial.object);
+  const metrics::TaskGraspEvalSet& eval_set = context.EvalSet(trial.benchmark);
+  const auto sample =
+      std::find_if(eval_set.samples.begin(), eval_set.samples.end(),
+                   [&](const auto& s) { return s.object == trial.object && s.task == trial.task; });
+  if (sample == eval_set.samples.end())
+    throw InputError(
+        fmt::format("({}, {}) is not a sample of this fold", trial.object, trial.task));
+  const benchmarks::MiniTask* task = FindTask(object, trial.task);
+  const Eigen::Isometry3d X_GR = hand.X_RG.inverse();
+  nlohmann::ordered_json details;
+
+  // The grasp: its root pose, joints when the method gives them, and the candidate it counts as.
+  Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
+  std::vector<double> q;
+  int chosen = -1;
+  if (method.name == "random-candidate") {
+    std::mt19937_64 random(trial.seed);
+    chosen = static_cast<int>(random() % assets::kTaskGraspGraspsPerObject);
+    X_OR = object.candidates_X_OT.at(chosen) * assets::X_TG() * X_GR;
+  } else {
+    if (task == nullptr || object.piece_labels.empty())
+      throw InputError(fmt::format(
+          "{}: needs a part-labelled mesh and a task part (task_parts.json)", method.name));
+    const HeuristicGraspResult plan =
+        PlanHeuristicGrasp(hand, {object.pieces, object.piece_labels, task->part});
+    X_OR = plan.X_OR;
+    q = plan.q;
+    details["plan"] = {{"status", ToString(plan.status)}, {"reason", plan.reason}};
+    // A free-form grasp counts as its nearest candidate (metrics/taskgrasp_protocol.h).
+    const Eigen::Isometry3d X_OT = X_OR * hand.X_RG * assets::X_TG().inverse();
+    std::vector<std::pair<double, int>> matches;
+    for (const auto& [id, X_OC] : object.candidates_X_OT)
+      matches.emplace_back(metrics::TaskGraspPoseDistance(X_OT, X_OC, 0.05), id);
+    std::sort(matches.begin(), matches.end());
+    chosen = matches.front().second;
+    nlohmann::ordered_json top = nlohmann::ordered_json::array();
+    for (size_t k = 0; k < std::min<size_t>(3, matches.size()); ++k)
+      top.push_back({{"grasp_id", matches[k].second}, {"distance", matches[k].first}});
+    details["match_distance"] = matches.front().first;
+    details["top_matches"] = top;
+  }
+  const bool positive = sample->positives.count(chosen) > 0;
+  record.grasp_index = chosen;
+  record.status = positive ? results::TrialStatus::kSuccess : results::TrialStatus::kFailed;
+  record.outcome = positive ? "positive" : "negative";
+  record.reason = fmt::format("grasp {} is labelled {} for '{}'", chosen,
+                              positive ? "suitable" : "not suitable", trial.task);
+  record.metrics["success"] = positive ? 1 : 0;
+
+  // Physics, where the object has a mesh: the jaws close at the pose, then the protocol.
+  if (!object.pieces.empty()) {
+    const SceneEntry scene = context.Scene(trial.hand, trial.benchmark, trial.object, 1.0);
+    if (q.empty()) {
+      const std::vector<std::string> labels =
+          object.piece_labels.empty() ? std::vector<std::string>(object.pieces.size(), "object")
+                                      : object.piece_labels;
+      q = CloseHandAt(hand, {object.pieces, labels, task ? task->part : labels.front()}, X_OR);
+    }
+    assets::DataPtr& data = pool[scene.scene.get()];
+    if (!data) data.reset(mj_makeData(scene.scene->model.get()));
+    const metrics::SuccessResult physics =
+        metrics::EvaluateSuccess(suite.ProtocolOf(trial.benchmark), *scene.scene, hand,
+                                 {{X_OR, q}, std::nullopt}, *scene.distance, data.get());
+    if (physics.verdict != metrics::GraspVerdict::kError)
+      record.metrics["physics_success"] = physics.verdict == metrics::GraspVerdict::kHeld ? 1 : 0;
+    record.metrics["penetration_max_mm"] = 1e3 * physics.penetration_max;
+    record.timings["sim"] = physics.sim_seconds;
+    record.timings["mj_step"] = physics.step_seconds;
+    record.timings["steps"] = static_cast<double>(physics.steps);
+    details["physics"] = {{"outcome", physics.outcome},
+                          {"reason", physics.reason},
+                          {"directions", DirectionsJson(physics.directions)}};
+  }
+
+  // The cloud: the points between the pads (PIA) and the gripper's collisions with it.
+  const SceneEntry kinematic = context.KinematicScene(trial.hand);
+  assets::DataPtr& data = pool[kinematic.scene.get()];
+  if (!data) data.reset(mj_makeData(kinematic.scene->model.get()));
+  std::vector<double> q_pose = q;
+  if (q_pose.empty())
+    for (const assets::HandJoint& joint : hand.joints)
+      q_pose.push_back(joint.limited ? std::clamp(0.0, joint.lower, joint.upper) : 0.0);
+  assets::SetHandState(*kinematic.scene, {X_OR, q_pose}, data.get());
+  const metrics::CloudGraspResult cloud = metrics::EvaluateCloudGrasp(
+      {}, *kinematic.scene, hand, data.get(), object.cloud->points, Eigen::Isometry3d::Identity());
+  record.metrics["cloud_collision_points"] = cloud.n_colliding;
+  record.metrics["cloud_penetration_mm"] = 1e3 * cloud.penetration_max;
+  details["points_in_contact"] = cloud.n_contact_points;
+  details["contact_rule"] = cloud.reason;
+  if (task != nullptr && !object.cloud->point_labels.empty()) {
+    record.metrics["pia"] = metrics::PartIdentification(cloud.contacts_per_point,
+                                                        object.cloud->point_labels, task->part);
+  }
+  record.details_json = details.dump();
+}
 
 results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialContext& context,
                               DataPool& pool) {
@@ -200,6 +390,11 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     record.reason = reason;
   };
   try {
+    if (benchmark.IsTaskGrasp()) {
+      EvaluateTaskGrasp(suite, trial, context, pool, record);
+      record.timings["total"] = std::chrono::duration<double>(Clock::now() - start).count();
+      return record;
+    }
     const assets::HandModel& hand = context.Hand(trial.hand);
     const ObjectEntry& object = context.Object(trial.benchmark, trial.object);
     metrics::GraspToTest grasp;
@@ -235,7 +430,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     assets::DataPtr& data = pool[scene.scene.get()];
     if (!data) data.reset(mj_makeData(scene.scene->model.get()));
     const metrics::SuccessResult result = metrics::EvaluateSuccess(
-        suite.protocol, *scene.scene, hand, grasp, *scene.distance, data.get());
+        suite.ProtocolOf(trial.benchmark), *scene.scene, hand, grasp, *scene.distance, data.get());
 
     record.status = result.verdict == metrics::GraspVerdict::kHeld ? results::TrialStatus::kSuccess
                     : result.verdict == metrics::GraspVerdict::kFailed
@@ -262,17 +457,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     details["contacts_per_link"] = result.contacts_per_link;
     details["contacts_per_piece"] = result.contacts_per_piece;
     details["squeeze_delta"] = result.squeeze_delta;
-    nlohmann::ordered_json directions = nlohmann::ordered_json::array();
-    for (const metrics::DirectionOutcome& d : result.directions) {
-      directions.push_back({{"direction", {d.direction.x(), d.direction.y(), d.direction.z()}},
-                            {"held", d.held},
-                            {"translation_mm", 1e3 * d.translation},
-                            {"rotation_deg", d.rotation * 180 / M_PI},
-                            {"squeeze_translation_mm", 1e3 * d.squeeze_translation},
-                            {"contact_at_end", d.contact_at_end},
-                            {"duration_s", d.duration}});
-    }
-    details["directions"] = directions;
+    details["directions"] = DirectionsJson(result.directions);
     record.details_json = details.dump();
   } catch (const InputError& e) {
     fail("invalid_input", e.what());
@@ -293,12 +478,17 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
     const BenchmarkSpec& benchmark = suite.benchmarks[b];
     // (object, grasp index or task) units of this benchmark.
     std::vector<std::tuple<std::string, int, std::string>> records, tasks;
-    if (benchmark.name == "mini") {
+    auto wanted_object = [&](const std::string& code) {
+      return benchmark.objects.empty() ||
+             std::find(benchmark.objects.begin(), benchmark.objects.end(), code) !=
+                 benchmark.objects.end();
+    };
+    if (benchmark.IsTaskGrasp()) {
+      for (const metrics::TaskGraspSample& sample : TaskGraspEvalSetOf(benchmark).samples)
+        if (wanted_object(sample.object)) tasks.emplace_back(sample.object, -1, sample.task);
+    } else if (benchmark.name == "mini") {
       for (const benchmarks::MiniObject& o : benchmarks::BuildMiniObjects()) {
-        if (!benchmark.objects.empty() &&
-            std::find(benchmark.objects.begin(), benchmark.objects.end(), o.code) ==
-                benchmark.objects.end())
-          continue;
+        if (!wanted_object(o.code)) continue;
         for (const benchmarks::MiniTask& t : o.tasks) tasks.emplace_back(o.code, -1, t.task);
       }
     } else {
@@ -321,8 +511,24 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
       }
     }
     for (size_t m = 0; m < suite.methods.size(); ++m) {
-      const auto& units = suite.methods[m].name == "dataset" ? records : tasks;
+      const std::string& name = suite.methods[m].name;
+      // What each method applies to: its dataset's grasps; candidates of a
+      // TaskGrasp tree; the heuristic plans on meshes, so a TaskGrasp object
+      // needs one.
+      std::vector<std::tuple<std::string, int, std::string>> units =
+          name == "dataset" ? records : tasks;
+      if (name == "random-candidate" && !benchmark.IsTaskGrasp()) units.clear();
+      if (name == kHeuristicGraspMethod && benchmark.IsTaskGrasp()) {
+        std::erase_if(units, [&](const auto& unit) {
+          std::error_code ec;
+          return !fs::is_regular_file(benchmark.root / "scans" / std::get<0>(unit) / "mesh.obj",
+                                      ec);
+        });
+      }
       for (size_t h = 0; h < suite.hands.size(); ++h) {
+        if (!benchmark.hands.empty() && std::find(benchmark.hands.begin(), benchmark.hands.end(),
+                                                  suite.hands[h].name) == benchmark.hands.end())
+          continue;
         for (const auto& [object, grasp_index, task] : units) {
           for (int s = 0; s < suite.seeds; ++s) {
             TrialSpec trial;
@@ -365,7 +571,19 @@ results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial) {
   return record;
 }
 
-RunReport RunSuite(const Suite& suite, const RunOptions& options) {
+Suite WithMiniInputs(const Suite& suite, const fs::path& inputs) {
+  Suite resolved = suite;
+  bool written = false;
+  for (BenchmarkSpec& benchmark : resolved.benchmarks) {
+    if (benchmark.name != "mini-taskgrasp" || !benchmark.root.empty()) continue;
+    benchmark.root = inputs / "mini-taskgrasp";
+    if (!written) benchmarks::WriteMiniTaskGrasp(benchmark.root);
+    written = true;
+  }
+  return resolved;
+}
+
+RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
   if (options.shard_count < 1 || options.shard_index < 0 ||
       options.shard_index >= options.shard_count) {
     throw InputError(fmt::format("--shard {}/{}: expected I/N with 0 <= I < N", options.shard_index,
@@ -373,7 +591,9 @@ RunReport RunSuite(const Suite& suite, const RunOptions& options) {
   }
   const Clock::time_point start = Clock::now();
   fs::create_directories(options.out);
-  const std::string config_hash = ConfigHash(suite);
+  // The hash is of the suite as given: generated inputs are a function of it.
+  const std::string config_hash = ConfigHash(given_suite);
+  const Suite suite = WithMiniInputs(given_suite, options.out / "inputs");
   results::RunStore store = results::RunStore::Open(options.out / results::kStoreFileName);
   if (const std::optional<std::string> existing = store.GetMeta("config_hash");
       existing && *existing != config_hash) {
@@ -453,7 +673,7 @@ RunReport RunSuite(const Suite& suite, const RunOptions& options) {
                   GD_GIT_COMMIT, mj_versionString(), config_hash);
   for (const auto& [key, hash] : context.InputHashes())
     provenance += fmt::format("    \"{}\": {}\n", key, hash);
-  std::ofstream(options.out / "config.resolved.yaml") << ResolvedYaml(suite) << provenance;
+  std::ofstream(options.out / "config.resolved.yaml") << ResolvedYaml(given_suite) << provenance;
 
   report.summary = results::SummarizeRun(options.out);
   results::WriteSummary(options.out, report.summary);

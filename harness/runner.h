@@ -51,6 +51,11 @@ struct RunReport {
 // gd::InputError when the folder holds a run of another configuration.
 RunReport RunSuite(const Suite& suite, const RunOptions& options);
 
+// The suite with its generated inputs written under `inputs` and their
+// roots set: the mini suite's TaskGrasp-layout tree (mini-taskgrasp
+// benchmarks without a root). The trees are bit-identical on every run.
+Suite WithMiniInputs(const Suite& suite, const std::filesystem::path& inputs);
+
 // Runs one trial in isolation (for tests and tools); never throws for what a
 // trial can do wrong: that is its status.
 results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -103,29 +104,48 @@ fs::path Resolve(const fs::path& base, const std::string& p) {
   return path.is_absolute() ? path : (base / path).lexically_normal();
 }
 
-metrics::SuccessProtocol ParseProtocol(const YAML::Node& node, const std::string& source) {
+// `where`: the key path of the node, for messages ("protocol", "benchmarks.1.protocol").
+metrics::SuccessProtocol ParseProtocol(const YAML::Node& node, const std::string& source,
+                                       const std::string& where) {
   if (!node) return metrics::SuccessProtocolPreset("dexgraspnet");
-  if (node.IsScalar()) return metrics::SuccessProtocolPreset(node.as<std::string>());
-  if (!node.IsMap()) Fail(source, node, "protocol", "expected a preset name or a mapping");
-  metrics::SuccessProtocol protocol = metrics::SuccessProtocolPreset(
-      node["name"] ? As<std::string>(node["name"], source, "protocol.name", "a name")
-                   : std::string("dexgraspnet"));
+  try {
+    if (node.IsScalar()) return metrics::SuccessProtocolPreset(node.as<std::string>());
+  } catch (const InputError& e) {
+    Fail(source, node, where, e.what());
+  }
+  if (!node.IsMap()) Fail(source, node, where, "expected a preset name or a mapping");
+  metrics::SuccessProtocol protocol;
+  try {
+    protocol = metrics::SuccessProtocolPreset(
+        node["name"] ? As<std::string>(node["name"], source, where + ".name", "a name")
+                     : std::string("dexgraspnet"));
+  } catch (const InputError& e) {
+    Fail(source, node["name"], where + ".name", e.what());
+  }
   std::set<std::string> known;
   protocol.ForEachField([&](const char* name, auto&) { known.insert(name); });
-  CheckKeys(node, known, source, "protocol");
+  CheckKeys(node, known, source, where);
   protocol.ForEachField([&](const char* name, auto& field) {
     using T = std::decay_t<decltype(field)>;
+    const std::string key = where + "." + name;
     if (std::string(name) == "name" || !node[name]) return;
     if constexpr (std::is_same_v<T, bool>)
-      field = As<bool>(node[name], source, std::string("protocol.") + name, "true or false");
+      field = As<bool>(node[name], source, key, "true or false");
     else if constexpr (std::is_same_v<T, int>)
-      field = As<int>(node[name], source, std::string("protocol.") + name, "an integer");
+      field = As<int>(node[name], source, key, "an integer");
     else if constexpr (std::is_same_v<T, double>)
-      field = As<double>(node[name], source, std::string("protocol.") + name, "a number");
+      field = As<double>(node[name], source, key, "a number");
     else
-      field = As<std::string>(node[name], source, std::string("protocol.") + name, "a string");
+      field = As<std::string>(node[name], source, key, "a string");
   });
   return protocol;
+}
+
+void EmitProtocol(YAML::Emitter& out, metrics::SuccessProtocol protocol) {
+  out << YAML::BeginMap;
+  protocol.ForEachField(
+      [&](const char* name, auto& field) { out << YAML::Key << name << YAML::Value << field; });
+  out << YAML::EndMap;
 }
 
 }  // namespace
@@ -165,25 +185,39 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
   for (size_t i = 0; i < root["benchmarks"].size(); ++i) {
     const YAML::Node b = root["benchmarks"][i];
     const std::string where = fmt::format("benchmarks.{}", i);
-    CheckKeys(b, {"name", "root", "split", "objects", "grasps_per_object"}, source, where);
+    CheckKeys(b, {"name", "root", "split", "objects", "grasps_per_object", "hands", "protocol"},
+              source, where);
     BenchmarkSpec spec;
-    spec.name = As<std::string>(b["name"], source, where + ".name", "dexgraspnet or mini");
-    if (spec.name != "dexgraspnet" && spec.name != "mini") {
+    const char* kNames = "dexgraspnet, mini, taskgrasp or mini-taskgrasp";
+    spec.name = As<std::string>(b["name"], source, where + ".name", kNames);
+    if (spec.name != "dexgraspnet" && spec.name != "mini" && !spec.IsTaskGrasp()) {
       Fail(source, b["name"], where + ".name",
-           fmt::format("expected dexgraspnet or mini, found '{}'", spec.name));
+           fmt::format("expected {}, found '{}'", kNames, spec.name));
     }
     if (b["root"])
       spec.root = Resolve(base_dir, As<std::string>(b["root"], source, where + ".root", "a path"));
-    if (spec.name == "dexgraspnet" && spec.root.empty())
-      Fail(source, b, where + ".root", "a dexgraspnet benchmark needs a root");
-    spec.split =
-        b["split"] ? As<std::string>(b["split"], source, where + ".split", "a name") : spec.name;
+    if ((spec.name == "dexgraspnet" || spec.name == "taskgrasp") && spec.root.empty())
+      Fail(source, b, where + ".root", fmt::format("a {} benchmark needs a root", spec.name));
+    spec.split = b["split"] ? As<std::string>(b["split"], source, where + ".split", "a name")
+                 : spec.IsTaskGrasp() ? "t/0"
+                                      : spec.name;
+    if (spec.IsTaskGrasp() &&
+        (spec.split.size() != 3 || std::string("toi").find(spec.split[0]) == std::string::npos ||
+         spec.split[1] != '/' || spec.split[2] < '0' || spec.split[2] > '3')) {
+      Fail(source, b["split"], where + ".split",
+           fmt::format("expected a TaskGrasp fold t/0..3, o/0..3 or i/0..3, found '{}'",
+                       spec.split));
+    }
     if (b["objects"])
       spec.objects =
           As<std::vector<std::string>>(b["objects"], source, where + ".objects", "a list of codes");
     if (b["grasps_per_object"])
       spec.grasps_per_object =
           As<int>(b["grasps_per_object"], source, where + ".grasps_per_object", "an integer");
+    if (b["hands"])
+      spec.hands = As<std::vector<std::string>>(b["hands"], source, where + ".hands",
+                                                "a list of hand names");
+    if (b["protocol"]) spec.protocol = ParseProtocol(b["protocol"], source, where + ".protocol");
     suite.benchmarks.push_back(spec);
   }
 
@@ -242,13 +276,24 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
         spec.palm_backoff =
             As<double>(m["palm_backoff"], source, where + ".palm_backoff", "metres");
     }
-    if (spec.name != "dataset" && spec.name != "heuristic-palm-facing") {
+    if (spec.name != "dataset" && spec.name != "heuristic-palm-facing" &&
+        spec.name != "random-candidate") {
       Fail(source, m, where + ".name",
-           fmt::format("expected dataset or heuristic-palm-facing, found '{}'", spec.name));
+           fmt::format("expected dataset, heuristic-palm-facing or random-candidate, found '{}'",
+                       spec.name));
     }
     suite.methods.push_back(spec);
   }
-  suite.protocol = ParseProtocol(root["protocol"], source);
+  suite.protocol = ParseProtocol(root["protocol"], source, "protocol");
+  for (size_t i = 0; i < suite.benchmarks.size(); ++i) {
+    for (const std::string& name : suite.benchmarks[i].hands) {
+      if (std::none_of(suite.hands.begin(), suite.hands.end(),
+                       [&](const HandSpec& h) { return h.name == name; })) {
+        Fail(source, root["benchmarks"][i]["hands"], fmt::format("benchmarks.{}.hands", i),
+             fmt::format("no hand named '{}' in the suite's hands", name));
+      }
+    }
+  }
   return suite;
 }
 
@@ -268,7 +313,13 @@ std::string ResolvedYaml(const Suite& suite) {
     if (!b.root.empty()) out << YAML::Key << "root" << YAML::Value << b.root.string();
     out << YAML::Key << "split" << YAML::Value << b.split;
     out << YAML::Key << "objects" << YAML::Value << YAML::Flow << b.objects;
-    out << YAML::Key << "grasps_per_object" << YAML::Value << b.grasps_per_object << YAML::EndMap;
+    out << YAML::Key << "grasps_per_object" << YAML::Value << b.grasps_per_object;
+    if (!b.hands.empty()) out << YAML::Key << "hands" << YAML::Value << YAML::Flow << b.hands;
+    if (b.protocol) {
+      out << YAML::Key << "protocol" << YAML::Value;
+      EmitProtocol(out, *b.protocol);
+    }
+    out << YAML::EndMap;
   }
   out << YAML::EndSeq;
   out << YAML::Key << "hands" << YAML::Value << YAML::BeginSeq;
@@ -295,11 +346,8 @@ std::string ResolvedYaml(const Suite& suite) {
         << YAML::EndMap;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "protocol" << YAML::Value << YAML::BeginMap;
-  metrics::SuccessProtocol protocol = suite.protocol;
-  protocol.ForEachField(
-      [&](const char* name, auto& field) { out << YAML::Key << name << YAML::Value << field; });
-  out << YAML::EndMap;
+  out << YAML::Key << "protocol" << YAML::Value;
+  EmitProtocol(out, suite.protocol);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,12 +14,23 @@ namespace gd::harness {
 struct BenchmarkSpec {
   // "dexgraspnet": a DexGraspNet tree at `root`, one trial per grasp record;
   // "mini": the embedded mini suite (generated, no files needed), one trial
-  // per (object, task).
+  // per (object, task);
+  // "taskgrasp": a TaskGrasp tree at `root`, one trial per (object, task)
+  // sample of the fold named by `split` ("t/0", "o/0", ...: GraspMolmo's eval
+  // set, harness/taskgrasp_trials.h);
+  // "mini-taskgrasp": the same on the mini suite's TaskGrasp-layout tree,
+  // which the run writes under <out>/inputs/mini-taskgrasp.
   std::string name;
-  std::filesystem::path root;  // dexgraspnet only; relative paths are relative to the suite file
-  std::string split;           // a label for tables ("sample", "mini", ...)
+  std::filesystem::path
+      root;           // dexgraspnet, taskgrasp; relative paths are relative to the suite file
+  std::string split;  // a label for tables ("sample", "mini", ...); taskgrasp: the fold
   std::vector<std::string> objects;  // object codes to use; empty = all
   int grasps_per_object = 0;         // > 0: an evenly spaced subset of each object's records
+  std::vector<std::string> hands;    // names of the suite's hands to run here; empty = all
+  // The success protocol for this benchmark's trials; unset: the suite's.
+  std::optional<metrics::SuccessProtocol> protocol;
+
+  bool IsTaskGrasp() const { return name == "taskgrasp" || name == "mini-taskgrasp"; }
 };
 
 struct HandSpec {
@@ -31,7 +43,9 @@ struct HandSpec {
 
 struct MethodSpec {
   // "dataset": the benchmark's own grasps; "heuristic-palm-facing": see
-  // harness/heuristic_grasp.h.
+  // harness/heuristic_grasp.h (objects with part-labelled meshes);
+  // "random-candidate": one of a TaskGrasp object's annotated candidates,
+  // uniformly at random from the trial's seed (the chance baseline).
   std::string name;
   std::string variant = "full";
   double palm_backoff =
@@ -49,6 +63,11 @@ struct Suite {
   std::vector<MethodSpec> methods;
   int seeds = 1;
   metrics::SuccessProtocol protocol;
+
+  // The protocol that trials of benchmark `index` run under.
+  const metrics::SuccessProtocol& ProtocolOf(int index) const {
+    return benchmarks[index].protocol ? *benchmarks[index].protocol : protocol;
+  }
 };
 
 // Reads a suite file and applies overrides ("key.path=value"). Throws

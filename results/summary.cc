@@ -70,7 +70,7 @@ Json Row(const std::vector<std::string>& group_by, const std::vector<std::string
   Json row = Json::object();
   for (size_t i = 0; i < group_by.size(); ++i) row[group_by[i]] = key[i];
   int n_failed = 0, successes = 0, tested = 0;
-  Mean pia, intent, penetration, seconds;
+  Mean pia, intent, penetration, seconds, physics;
   std::map<std::string, int> outcomes;
   for (const TrialRecord* t : trials) {
     if (t->status == TrialStatus::kError) {
@@ -86,6 +86,7 @@ Json Row(const std::vector<std::string>& group_by, const std::vector<std::string
     pia.Add(t->metrics, "pia");
     intent.Add(t->metrics, "intent");
     penetration.Add(t->metrics, "penetration_max_mm");
+    physics.Add(t->metrics, "physics_success");
     seconds.Add(t->timings, "total");
     ++outcomes[t->outcome.empty() ? ToString(t->status) : t->outcome];
   }
@@ -103,6 +104,8 @@ Json Row(const std::vector<std::string>& group_by, const std::vector<std::string
   row["intent"] = intent.Value();
   row["penetration_max_mm"] = penetration.Value();
   row["seconds_per_trial"] = seconds.Value();
+  // Where success is by label (TaskGrasp), the share the simulation also held.
+  row["physics_success"] = physics.Value();
   row["outcomes"] = outcomes;
   return row;
 }

@@ -202,7 +202,7 @@ std::string Csv(const Json& rows) {
       rows.empty() ? std::vector<std::string>() : GroupKeys(rows[0]);
   std::vector<std::string> header = keys;
   for (const char* name : {"n", "n_failed", "success", "success_ci95_lo", "success_ci95_hi", "pia",
-                           "intent", "penetration_max_mm"}) {
+                           "intent", "penetration_max_mm", "physics_success"}) {
     header.push_back(name);
   }
   std::string out = fmt::format("{}\n", fmt::join(header, ","));
@@ -215,7 +215,7 @@ std::string Csv(const Json& rows) {
     for (const Json& v :
          {Value(row, "n"), Value(row, "n_failed"), Value(row, "success"),
           has_ci ? ci[0] : Json(nullptr), has_ci ? ci[1] : Json(nullptr), Value(row, "pia"),
-          Value(row, "intent"), Value(row, "penetration_max_mm")}) {
+          Value(row, "intent"), Value(row, "penetration_max_mm"), Value(row, "physics_success")}) {
       fields.push_back(number(v));
     }
     out += fmt::format("{}\n", fmt::join(fields, ","));

@@ -399,6 +399,7 @@ std::vector<MiniTaskGraspObject> WriteMiniTaskGrasp(const fs::path& root,
   const std::vector<MiniObject> objects = BuildMiniObjects();
   std::vector<MiniTaskGraspObject> written;
   std::string task1, task2;
+  nlohmann::ordered_json task_parts = nlohmann::ordered_json::object();
   std::vector<Pair> pairs;
   std::vector<std::string> pair_lines;  // the task2 lines of each pair
   PyValue::DictEntries name2wn;
@@ -438,6 +439,17 @@ std::vector<MiniTaskGraspObject> WriteMiniTaskGrasp(const fs::path& root,
                        .dump() +
                    "\n");
     out.X_OM.translation() = options.p_SM - sum_S / static_cast<double>(surface.size());
+    // The mesh too (TaskGrasp has none), so the harness can simulate the grasps.
+    std::vector<assets::TriangleMesh> pieces_S = object.pieces;
+    for (assets::TriangleMesh& piece : pieces_S) piece.vertices.colwise() += options.p_SM;
+    assets::WriteObjGroups(folder / "mesh.obj", pieces_S);
+    WriteBytes(folder / "mesh_parts.json", nlohmann::ordered_json({{"schema", 1},
+                                                                   {"per", "piece"},
+                                                                   {"labels", object.piece_labels},
+                                                                   {"parts", object.parts}})
+                                                   .dump() +
+                                               "\n");
+    for (const MiniTask& task : object.tasks) task_parts[out.name][task.task] = task.part;
 
     const int slots = static_cast<int>(object.parts.size()) + 1;
     for (int gid = 0; gid < assets::kTaskGraspGraspsPerObject; ++gid) {
@@ -492,6 +504,8 @@ std::vector<MiniTaskGraspObject> WriteMiniTaskGrasp(const fs::path& root,
     name2wn.emplace_back(PyValue::Str(out.name), PyValue::Str(out.wordnet_class));
     written.push_back(std::move(out));
   }
+  WriteBytes(root / "task_parts.json",
+             nlohmann::ordered_json({{"schema", 1}, {"objects", task_parts}}).dump(1) + "\n");
   WriteBytes(root / "task1_results.txt", task1);
   WriteBytes(root / "task2_results.txt", task2);
   WriteBytes(root / "misc.pkl", assets::EncodePickle(PyValue::Tuple(

@@ -64,6 +64,9 @@ MiniObject MiniObjectForTaskGraspName(const std::string& name);
 //       Colour: a fixed colour per part plus ±8 of noise per channel.
 //   scans/<id>/parts.json           {"schema": 1, "per": "point", "labels",
 //                                    "parts"}: the part of each point's piece.
+//   scans/<id>/mesh.obj             the object's convex pieces (OBJ groups), in S.
+//   scans/<id>/mesh_parts.json      {"schema": 1, "per": "piece", ...}: their parts.
+//   task_parts.json                 {"schema": 1, "objects": {<id>: {<task>: <part>}}}.
 //   scans/<id>/grasps/<g>/grasp.npy <f4 (4, 4), row-major X_OT, g = 0..24.
 //   task1_results.txt               `<id>-<task>-True` per mini task.
 //   task2_results.txt               `<id>-<g>-<task>:<label>` per task and grasp:

@@ -99,6 +99,37 @@ TEST_F(TaskGraspReaderTest, ReadsPerPointPartLabels) {
   EXPECT_NE(error.find("one label per point (2), found 1"), std::string::npos) << error;
 }
 
+TEST_F(TaskGraspReaderTest, LoadsAnOptionalMeshIntoTheCentredFrame) {
+  const TaskGraspDataset dataset(root_);
+  const auto cloud = dataset.LoadCloud("009_pan");
+  EXPECT_FALSE(dataset.LoadMesh("009_pan", cloud.mean).has_value());
+  WriteFile(root_ / "scans/009_pan/mesh.obj",
+            "o convex_0\nv 2 3 4\nv 3 3 4\nv 2 4 4\nv 2 3 5\n"
+            "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  WriteFile(root_ / "scans/009_pan/mesh_parts.json",
+            R"({"schema": 1, "per": "piece", "labels": ["handle"]})");
+  const auto mesh = dataset.LoadMesh("009_pan", cloud.mean);
+  ASSERT_TRUE(mesh.has_value());
+  ASSERT_EQ(mesh->pieces.size(), 1u);
+  // The scan-frame vertex (2, 3, 4) is the cloud's mean: O's origin.
+  EXPECT_TRUE(mesh->pieces[0].vertices.col(0).isZero(1e-12));
+  EXPECT_EQ(mesh->piece_labels, (std::vector<std::string>{"handle"}));
+}
+
+TEST_F(TaskGraspReaderTest, ReadsTaskPartsAndNamesTheBadKey) {
+  EXPECT_TRUE(TaskGraspDataset(root_).TaskParts().empty());
+  WriteFile(root_ / "task_parts.json",
+            R"({"schema": 1, "objects": {"009_pan": {"pick up": "handle", "pour": "body"}}})");
+  const auto parts = TaskGraspDataset(root_).TaskParts();
+  EXPECT_EQ(parts.at("009_pan").at("pick up"), "handle");
+  EXPECT_EQ(parts.at("009_pan").at("pour"), "body");
+  WriteFile(root_ / "task_parts.json", R"({"schema": 1, "objects": {"009_pan": {"pour": 3}}})");
+  const std::string error = ErrorOf([&] { TaskGraspDataset(root_).TaskParts(); });
+  EXPECT_NE(error.find("task_parts.json: key 'objects.009_pan.pour': expected a part name"),
+            std::string::npos)
+      << error;
+}
+
 TEST_F(TaskGraspReaderTest, LoadsGraspPoses) {
   const TaskGraspDataset dataset(root_);
   const Eigen::Isometry3d X_OG = dataset.LoadGrasp("009_pan", 3);

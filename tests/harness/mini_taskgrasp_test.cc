@@ -243,7 +243,8 @@ TEST_F(MiniTaskGraspTest, WritesTheSameBytesEveryTime) {
   for (const auto& entry : fs::recursive_directory_iterator(again))
     if (entry.is_regular_file()) files_again.insert(fs::relative(entry.path(), again));
   EXPECT_EQ(files, files_again);
-  EXPECT_EQ(files.size(), 7u * (2 + 25) + 3 + 6);  // cloud, parts, grasps; labels, misc; splits
+  // Per object: cloud, parts, mesh, mesh parts, grasps; labels, misc, task parts; splits.
+  EXPECT_EQ(files.size(), 7u * (4 + 25) + 4 + 6);
   for (const fs::path& file : files) {
     EXPECT_EQ(gd::testing::ReadFile(root() / file), gd::testing::ReadFile(again / file)) << file;
   }

@@ -109,16 +109,16 @@ TEST(Summarize, EveryFieldAsComputedByHand) {
       R"("variant":"full","demos":"","n":4,"n_failed":1,"success":0.666667,)"
       R"("success_ci95":[0.20766,0.938508],"pia":0.5,"intent":null,)"
       R"("penetration_max_mm":2.0,"seconds_per_trial":0.25,)"
-      R"("outcomes":{"diverged":1,"held":1,"slipped":1,"success":1}},)"
+      R"("physics_success":null,"outcomes":{"diverged":1,"held":1,"slipped":1,"success":1}},)"
       // success 1/2, Wilson(1, 2) = 0.0945312.., 0.9054688..; intent (4+3)/2.
       R"({"benchmark":"dexgraspnet","split":"seen","hand":"shadow","method":"graspdreamer",)"
       R"("variant":"hand_opt=off","demos":"","n":2,"n_failed":0,"success":0.5,)"
       R"("success_ci95":[0.0945312,0.905469],"pia":null,"intent":3.5,)"
-      R"("penetration_max_mm":null,"seconds_per_trial":null,"outcomes":{"dropped":1,"held":1}},)"
+      R"("penetration_max_mm":null,"seconds_per_trial":null,"physics_success":null,"outcomes":{"dropped":1,"held":1}},)"
       R"({"benchmark":"dexgraspnet","split":"unseen","hand":"shadow","method":"graspdreamer",)"
       R"("variant":"full","demos":"","n":1,"n_failed":1,"success":null,"success_ci95":null,)"
       R"("pia":null,"intent":null,"penetration_max_mm":null,"seconds_per_trial":null,)"
-      R"("outcomes":{"timeout":1}}]})");
+      R"("physics_success":null,"outcomes":{"timeout":1}}]})");
 }
 
 TEST(Summarize, TextDoesNotDependOnRecordOrder) {

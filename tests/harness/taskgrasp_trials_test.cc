@@ -1,0 +1,174 @@
+// TaskGrasp benchmarks in suites: the mini suite's TaskGrasp tree, run
+// through the runner, scored by label, PIA on the cloud, and simulated.
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "assets/error.h"
+#include "assets/scene.h"
+#include "assets/taskgrasp.h"
+#include "benchmarks/mini/mini_suite.h"
+#include "benchmarks/mini/mini_taskgrasp.h"
+#include "harness/runner.h"
+#include "metrics/cloud_grasp.h"
+#include "metrics/success_protocol.h"
+#include "metrics/taskgrasp_protocol.h"
+#include "tests/support/meshes.h"
+#include "tests/support/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gd::harness::ParseSuite;
+using gd::harness::Suite;
+
+constexpr char kSuite[] = R"(suite: tg
+benchmarks:
+  - {name: mini-taskgrasp, split: t/0, hands: [robotiq-2f85], protocol: jaw-lift-shake}
+hands: [allegro, robotiq-2f85]
+methods: [random-candidate, heuristic-palm-facing]
+)";
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const gd::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// Every candidate of every mini object, at its pose with the jaws open: the
+// cloud points between the pads identify the task's part exactly when the
+// candidate is labelled positive for the task (both contacts on that part).
+TEST(TaskGraspTrialsTest, PiaOnTheCloudAgreesWithTheLabelsForEveryCandidate) {
+  gd::testing::ScratchDir dir("tg_pia");
+  gd::benchmarks::WriteMiniTaskGrasp(dir.path());
+  const gd::assets::TaskGraspDataset dataset(dir.path());
+  const gd::assets::HandModel hand = gd::assets::LoadHand("robotiq-2f85");
+  gd::assets::SceneObject far;  // the scene needs an object; this one is out of reach
+  far.pieces = {gd::testing::BoxMesh({-0.01, -0.01, -10.01}, {0.01, 0.01, -9.99})};
+  far.mass_kg = 1;
+  gd::assets::SceneOptions options;
+  options.mount = gd::assets::HandMount::kFree;
+  options.object_free = false;
+  const auto scene = gd::assets::CompileScene(hand, far, options);
+  gd::assets::DataPtr d(mj_makeData(scene->model.get()));
+  const std::vector<double> open(hand.joints.size(), 0.0);
+
+  const auto task_parts = dataset.TaskParts();
+  std::map<std::tuple<std::string, int, std::string>, int> labels;
+  for (const auto& l : dataset.Labels()) labels[{l.object, l.grasp_id, l.task}] = l.label;
+  int checked = 0, positives = 0, agree = 0;
+  for (const std::string& object : dataset.ObjectIds()) {
+    const gd::assets::TaskGraspCloud cloud = dataset.LoadCloud(object);
+    for (int id = 0; id < gd::assets::kTaskGraspGraspsPerObject; ++id) {
+      const Eigen::Isometry3d X_OR =
+          dataset.LoadGrasp(object, id) * gd::assets::X_TG() * hand.X_RG.inverse();
+      gd::assets::SetHandState(*scene, {X_OR, open}, d.get());
+      const gd::metrics::CloudGraspResult result = gd::metrics::EvaluateCloudGrasp(
+          {}, *scene, hand, d.get(), cloud.points, Eigen::Isometry3d::Identity());
+      for (const auto& [task, part] : task_parts.at(object)) {
+        const bool positive = labels.at({object, id, task}) == 1;
+        const double pia =
+            gd::metrics::PartIdentification(result.contacts_per_point, cloud.point_labels, part);
+        ++checked;
+        positives += positive;
+        agree += (pia == 1.0) == positive;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 275);
+  EXPECT_GT(positives, 50);
+  EXPECT_EQ(agree, checked);
+}
+
+TEST(TaskGraspTrialsTest, TrialsAreTheFoldsSamplesForTheNamedHandsAndScoreByLabel) {
+  gd::testing::ScratchDir dir("tg_trials");
+  const Suite given = ParseSuite(kSuite, "tg.yaml", dir.path());
+  EXPECT_NE(ErrorOf([&] { gd::harness::ExpandTrials(given); }).find("no root"), std::string::npos);
+  const Suite suite = gd::harness::WithMiniInputs(given, dir.path() / "inputs");
+  const gd::assets::TaskGraspDataset dataset(dir.path() / "inputs/mini-taskgrasp");
+  const gd::metrics::TaskGraspEvalSet eval_set = gd::metrics::LoadTaskGraspEvalSet(dataset, 't', 0);
+  ASSERT_FALSE(eval_set.samples.empty());
+
+  const auto trials = gd::harness::ExpandTrials(suite);
+  // Both methods on every sample (every mini object has a mesh), the 2F-85 only.
+  ASSERT_EQ(trials.size(), 2 * eval_set.samples.size());
+  std::map<std::string, int> per_method;
+  for (const auto& trial : trials) {
+    EXPECT_EQ(suite.hands[trial.hand].name, "robotiq-2f85");
+    ++per_method[suite.methods[trial.method].name];
+  }
+  EXPECT_EQ(per_method["random-candidate"], static_cast<int>(eval_set.samples.size()));
+
+  std::set<int> chosen_random;
+  for (const auto& trial : trials) {
+    const gd::results::TrialRecord r = gd::harness::RunOneTrial(suite, trial);
+    ASSERT_NE(r.status, gd::results::TrialStatus::kError) << r.reason;
+    const auto sample =
+        std::find_if(eval_set.samples.begin(), eval_set.samples.end(),
+                     [&](auto& s) { return s.object == trial.object && s.task == trial.task; });
+    ASSERT_NE(sample, eval_set.samples.end());
+    const bool positive = sample->positives.count(r.grasp_index) > 0;
+    EXPECT_EQ(r.metrics.at("success"), positive ? 1 : 0) << r.reason;
+    EXPECT_EQ(r.status == gd::results::TrialStatus::kSuccess, positive);
+    // The jaws closed on the candidate: its points between the pads are the
+    // task part's exactly when it is a positive.
+    EXPECT_EQ(r.metrics.at("pia"), positive ? 1 : 0) << trial.object << " " << trial.task;
+    EXPECT_TRUE(r.metrics.count("physics_success")) << r.details_json;
+    EXPECT_TRUE(r.metrics.count("cloud_collision_points"));
+    if (suite.methods[trial.method].name == "random-candidate") {
+      chosen_random.insert(r.grasp_index);
+    } else {
+      // The heuristic aims at the task part, and its nearest candidate is a positive.
+      EXPECT_TRUE(positive) << trial.object << " " << trial.task << ": " << r.details_json;
+      EXPECT_NE(r.details_json.find("\"top_matches\""), std::string::npos);
+    }
+  }
+  // Seeds differ per trial, so the random choices do too.
+  EXPECT_GT(chosen_random.size(), 1u);
+}
+
+TEST(TaskGraspTrialsTest, SuiteKeysAreChecked) {
+  const auto error = [](const std::string& yaml) {
+    return ErrorOf([&] { ParseSuite(yaml, "s.yaml", fs::current_path()); });
+  };
+  EXPECT_NE(error(R"(benchmarks: [{name: mini-taskgrasp, split: x/9}]
+hands: [robotiq-2f85]
+methods: [random-candidate])")
+                .find("key 'benchmarks.0.split': expected a TaskGrasp fold"),
+            std::string::npos);
+  EXPECT_NE(error(R"(benchmarks: [{name: mini-taskgrasp, hands: [gripper]}]
+hands: [robotiq-2f85]
+methods: [random-candidate])")
+                .find("key 'benchmarks.0.hands': no hand named 'gripper'"),
+            std::string::npos);
+  EXPECT_NE(error(R"(benchmarks: [{name: taskgrasp}]
+hands: [robotiq-2f85]
+methods: [random-candidate])")
+                .find("a taskgrasp benchmark needs a root"),
+            std::string::npos);
+  EXPECT_NE(error(R"(benchmarks: [{name: mini, protocol: {name: jaw-lift-shake, lift_hieght: 1}}]
+hands: [robotiq-2f85]
+methods: [random-candidate])")
+                .find("key 'benchmarks.0.protocol.lift_hieght': unknown key"),
+            std::string::npos);
+  // The benchmark's protocol overrides the suite's for its trials only.
+  const Suite suite =
+      ParseSuite(R"(benchmarks:
+  - {name: mini}
+  - {name: mini-taskgrasp, protocol: jaw-lift-shake}
+hands: [robotiq-2f85]
+methods: [random-candidate]
+protocol: dexgraspbench)",
+                 "s.yaml", fs::current_path(), {"benchmarks.1.protocol.lift_height=0.2"});
+  EXPECT_EQ(suite.ProtocolOf(0).name, "dexgraspbench");
+  EXPECT_EQ(suite.ProtocolOf(1).name, "jaw-lift-shake");
+  EXPECT_EQ(suite.ProtocolOf(1).lift_height, 0.2);
+  EXPECT_EQ(suite.benchmarks[1].split, "t/0");
+}
+
+}  // namespace
