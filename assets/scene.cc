@@ -249,4 +249,25 @@ void SetHandState(const CompiledScene& scene, const HandState& state, mjData* d)
   mj_kinematics(m, d);
 }
 
+std::shared_ptr<const CompiledScene> CompileHandOnlyScene(const HandModel& hand) {
+  SceneObject stand_in;
+  stand_in.name = "unreachable_stand_in";
+  TriangleMesh cube;
+  cube.vertices.resize(3, 8);
+  for (int v = 0; v < 8; ++v) {
+    cube.vertices.col(v) = Eigen::Vector3d((v & 1) ? 0.005 : -0.005, (v & 2) ? 0.005 : -0.005,
+                                           ((v & 4) ? 0.005 : -0.005) - 10);
+  }
+  cube.faces.resize(3, 12);
+  cube.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
+      2, 3, 5, 7, 1, 5, 3, 7, 4, 6, 5, 7,            //
+      3, 1, 7, 6, 5, 4, 7, 6, 6, 2, 7, 3;
+  stand_in.pieces = {cube};
+  stand_in.mass_kg = 1;
+  SceneOptions options;
+  options.mount = HandMount::kFree;
+  options.object_free = false;
+  return CompileScene(hand, stand_in, options);
+}
+
 }  // namespace gd::assets

@@ -80,6 +80,11 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
 std::shared_ptr<const CompiledScene> CompileScene(const HandModel& hand, const SceneObject& object,
                                                   const SceneOptions& options);
 
+// The hand alone, free-mounted, for kinematics against geometry that is not
+// simulated (point clouds). CompileScene needs an object: this one is a fixed
+// 1 cm cube 10 m below the origin, which nothing reaches.
+std::shared_ptr<const CompiledScene> CompileHandOnlyScene(const HandModel& hand);
+
 // A hand configuration: the root pose in the world frame and joint values in
 // HandModel::joints order.
 struct HandState {

@@ -185,28 +185,9 @@ class TrialContext {
     });
   }
 
-  // The hand alone, posed kinematically against point clouds. CompileScene
-  // needs an object: a fixed 1 cm cube 10 m below the origin, which nothing
-  // reaches.
-  SceneEntry KinematicScene(int hand) {
-    return scenes_.Get(fmt::format("{}|kinematic", hand), [&] {
-      assets::SceneObject stand_in;
-      stand_in.name = "unreachable_stand_in";
-      assets::TriangleMesh cube;
-      cube.vertices.resize(3, 8);
-      for (int v = 0; v < 8; ++v)
-        cube.vertices.col(v) = Eigen::Vector3d((v & 1) ? 0.005 : -0.005, (v & 2) ? 0.005 : -0.005,
-                                               ((v & 4) ? 0.005 : -0.005) - 10);
-      cube.faces.resize(3, 12);
-      cube.faces << 0, 0, 4, 4, 0, 0, 2, 2, 0, 0, 1, 1,  //
-          2, 3, 5, 7, 1, 5, 3, 7, 4, 6, 5, 7,            //
-          3, 1, 7, 6, 5, 4, 7, 6, 6, 2, 7, 3;
-      stand_in.pieces = {cube};
-      stand_in.mass_kg = 1;
-      assets::SceneOptions options;
-      options.mount = assets::HandMount::kFree;
-      options.object_free = false;
-      return SceneEntry{assets::CompileScene(Hand(hand), stand_in, options), nullptr};
+  SceneEntry HandOnlyScene(int hand) {
+    return scenes_.Get(fmt::format("{}|hand-only", hand), [&] {
+      return SceneEntry{assets::CompileHandOnlyScene(Hand(hand)), nullptr};
     });
   }
 
@@ -347,7 +328,7 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
   }
 
   // The cloud: the points between the pads (PIA) and the gripper's collisions with it.
-  const SceneEntry kinematic = context.KinematicScene(trial.hand);
+  const SceneEntry kinematic = context.HandOnlyScene(trial.hand);
   assets::DataPtr& data = pool[kinematic.scene.get()];
   if (!data) data.reset(mj_makeData(kinematic.scene->model.get()));
   std::vector<double> q_pose = q;

@@ -3,11 +3,17 @@
 #include <fmt/format.h>
 
 #include <fstream>
+#include <map>
+#include <optional>
 
 #include "assets/error.h"
+#include "assets/hand_model.h"
 #include "assets/io.h"
+#include "assets/scene.h"
 #include "assets/taskgrasp.h"
 #include "harness/suite.h"
+#include "metrics/cloud_grasp.h"
+#include "metrics/success_protocol.h"
 #include "metrics/taskgrasp_protocol.h"
 #include "results/run_dir.h"
 #include "results/run_store.h"
@@ -33,6 +39,43 @@ nlohmann::ordered_json RunTaskGraspEval(const TaskGraspEvalRequest& request) {
   const std::string config =
       fmt::format("taskgrasp|{}|{}|{}", fs::absolute(request.root).string(), split,
                   StableHash(assets::ReadFileBytes(request.predictions)));
+  // PIA where the tree labels its clouds (parts.json) and says which part each
+  // task grasps (task_parts.json): the cloud points between the open pads of
+  // the built-in 2F-85 at the chosen grasp (README "Part Identification").
+  const auto task_parts = dataset.TaskParts();
+  std::map<int, const metrics::TaskGraspPrediction*> prediction_at_line;
+  for (const metrics::TaskGraspPrediction& p : protocol.predictions)
+    prediction_at_line[p.line] = &p;
+  std::optional<assets::HandModel> gripper;
+  std::shared_ptr<const assets::CompiledScene> gripper_scene;
+  assets::DataPtr gripper_data;
+  std::map<std::string, assets::TaskGraspCloud> clouds;
+  auto part_identification = [&](const metrics::TaskGraspSampleResult& s) -> std::optional<double> {
+    const auto object_parts = task_parts.find(s.object);
+    if (!s.predicted || object_parts == task_parts.end()) return std::nullopt;
+    const auto part = object_parts->second.find(s.task);
+    if (part == object_parts->second.end()) return std::nullopt;
+    if (!clouds.count(s.object)) clouds[s.object] = dataset.LoadCloud(s.object);
+    const assets::TaskGraspCloud& cloud = clouds[s.object];
+    if (cloud.point_labels.empty()) return std::nullopt;
+    if (!gripper) {
+      gripper = assets::LoadHand("robotiq-2f85");
+      gripper_scene = assets::CompileHandOnlyScene(*gripper);
+      gripper_data.reset(mj_makeData(gripper_scene->model.get()));
+    }
+    const metrics::TaskGraspPrediction& prediction = *prediction_at_line.at(s.prediction_line);
+    const Eigen::Isometry3d X_OT = prediction.kind == metrics::TaskGraspPrediction::Kind::kPose
+                                       ? prediction.X_OG
+                                       : protocol.candidates.at(s.object).at(s.chosen_id);
+    const Eigen::Isometry3d X_OR = X_OT * assets::X_TG() * gripper->X_RG.inverse();
+    assets::SetHandState(*gripper_scene, {X_OR, std::vector<double>(gripper->joints.size(), 0.0)},
+                         gripper_data.get());
+    const metrics::CloudGraspResult region =
+        metrics::EvaluateCloudGrasp({}, *gripper_scene, *gripper, gripper_data.get(), cloud.points,
+                                    Eigen::Isometry3d::Identity());
+    return metrics::PartIdentification(region.contacts_per_point, cloud.point_labels, part->second);
+  };
+
   std::vector<results::TrialRecord> records;
   for (const metrics::TaskGraspSampleResult& s : result.samples) {
     results::TrialRecord r;
@@ -53,6 +96,7 @@ nlohmann::ordered_json RunTaskGraspEval(const TaskGraspEvalRequest& request) {
                             : fmt::format("chose grasp {} (line {}), {} of 25 are positive",
                                           s.chosen_id, s.prediction_line, s.n_positives);
     r.metrics["success"] = s.success ? 1 : 0;
+    if (const std::optional<double> pia = part_identification(s)) r.metrics["pia"] = *pia;
     nlohmann::ordered_json details;
     if (s.match_distance) {
       r.metrics["match_distance"] = *s.match_distance;

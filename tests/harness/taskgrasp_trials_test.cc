@@ -1,9 +1,11 @@
 // TaskGrasp benchmarks in suites: the mini suite's TaskGrasp tree, run
 // through the runner, scored by label, PIA on the cloud, and simulated.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "assets/error.h"
@@ -12,10 +14,10 @@
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/mini/mini_taskgrasp.h"
 #include "harness/runner.h"
+#include "harness/taskgrasp_eval.h"
 #include "metrics/cloud_grasp.h"
 #include "metrics/success_protocol.h"
 #include "metrics/taskgrasp_protocol.h"
-#include "tests/support/meshes.h"
 #include "tests/support/test_support.h"
 
 namespace {
@@ -48,13 +50,7 @@ TEST(TaskGraspTrialsTest, PiaOnTheCloudAgreesWithTheLabelsForEveryCandidate) {
   gd::benchmarks::WriteMiniTaskGrasp(dir.path());
   const gd::assets::TaskGraspDataset dataset(dir.path());
   const gd::assets::HandModel hand = gd::assets::LoadHand("robotiq-2f85");
-  gd::assets::SceneObject far;  // the scene needs an object; this one is out of reach
-  far.pieces = {gd::testing::BoxMesh({-0.01, -0.01, -10.01}, {0.01, 0.01, -9.99})};
-  far.mass_kg = 1;
-  gd::assets::SceneOptions options;
-  options.mount = gd::assets::HandMount::kFree;
-  options.object_free = false;
-  const auto scene = gd::assets::CompileScene(hand, far, options);
+  const auto scene = gd::assets::CompileHandOnlyScene(hand);
   gd::assets::DataPtr d(mj_makeData(scene->model.get()));
   const std::vector<double> open(hand.joints.size(), 0.0);
 
@@ -169,6 +165,51 @@ protocol: dexgraspbench)",
   EXPECT_EQ(suite.ProtocolOf(1).name, "jaw-lift-shake");
   EXPECT_EQ(suite.ProtocolOf(1).lift_height, 0.2);
   EXPECT_EQ(suite.benchmarks[1].split, "t/0");
+}
+
+}  // namespace
+
+namespace {
+
+// `gdbench eval` on the mini tree: a positive (or negative) candidate per
+// sample, by id and as a pose, gets PIA 1 (or 0) from the labelled cloud.
+TEST(TaskGraspTrialsTest, EvalScoresPiaOfPredictionsOnALabelledTree) {
+  gd::testing::ScratchDir dir("tg_eval_pia");
+  const fs::path root = dir.path() / "tree";
+  gd::benchmarks::WriteMiniTaskGrasp(root);
+  const gd::assets::TaskGraspDataset dataset(root);
+  const gd::metrics::TaskGraspEvalSet eval_set = gd::metrics::LoadTaskGraspEvalSet(dataset, 'o', 0);
+  for (const bool positive : {true, false}) {
+    for (const bool as_pose : {false, true}) {
+      std::string lines;
+      for (const gd::metrics::TaskGraspSample& s : eval_set.samples) {
+        int id = 0;
+        while (s.positives.count(id) != (positive ? 1u : 0u)) ++id;
+        nlohmann::json line = {{"object", s.object}, {"task", s.task}};
+        if (as_pose) {
+          const Eigen::Matrix4d X = dataset.LoadGrasp(s.object, id).matrix();
+          std::vector<double> pose;
+          for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) pose.push_back(X(r, c));
+          line["pose"] = pose;
+        } else {
+          line["grasp_id"] = id;
+        }
+        lines += line.dump() + "\n";
+      }
+      const std::string name = fmt::format("{}_{}", positive ? "pos" : "neg", as_pose);
+      gd::testing::WriteFile(dir.path() / (name + ".jsonl"), lines);
+      gd::harness::TaskGraspEvalRequest request;
+      request.root = root;
+      request.mode = 'o';
+      request.predictions = dir.path() / (name + ".jsonl");
+      request.out = dir.path() / name;
+      const auto summary = gd::harness::RunTaskGraspEval(request);
+      ASSERT_EQ(summary["rows"].size(), 1u);
+      EXPECT_EQ(summary["rows"][0]["success"], positive ? 1.0 : 0.0) << name;
+      EXPECT_EQ(summary["rows"][0]["pia"], positive ? 1.0 : 0.0) << name;
+    }
+  }
 }
 
 }  // namespace
