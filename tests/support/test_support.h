@@ -40,15 +40,23 @@ std::string Raw(const std::vector<T>& values, bool big_endian = false) {
   return out;
 }
 
-// A version-1.0 .npy file of little-endian doubles; `shape` as NumPy prints it ("(4, 4)").
-inline std::string NpyF8(const std::string& shape, const std::vector<double>& values) {
-  std::string header = "{'descr': '<f8', 'fortran_order': False, 'shape': " + shape + ", }";
+// A version-1.0 .npy file: `descr` ("<f8"), `shape` as NumPy prints it
+// ("(4, 4)"), then the raw C-order data.
+inline std::string Npy(const std::string& descr, const std::string& shape,
+                       const std::string& data) {
+  std::string header =
+      "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
   header.append((10 + header.size() + 1 + 63) / 64 * 64 - 10 - header.size() - 1, ' ');
   header += '\n';
   std::string out = std::string("\x93NUMPY\x01\x00", 8);
   out += static_cast<char>(header.size() & 0xff);
   out += static_cast<char>(header.size() >> 8);
-  return out + header + Raw(values);
+  return out + header + data;
+}
+
+// Little-endian doubles.
+inline std::string NpyF8(const std::string& shape, const std::vector<double>& values) {
+  return Npy("<f8", shape, Raw(values));
 }
 
 void WriteFile(const std::filesystem::path& path, const std::string& bytes);
