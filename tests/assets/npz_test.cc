@@ -7,18 +7,10 @@
 
 namespace {
 
+using gd::testing::InputErrorOf;
 using gd::testing::Npy;
 using gd::testing::NpyF8;
 using gd::testing::Raw;
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const gd::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // Video-Depth-Anything's output: key "depths", float32 T×H×W, here 2×2×3.
 TEST(NpzTest, ReadsStoredAndDeflatedArchivesByKey) {
@@ -75,14 +67,14 @@ TEST(NpzTest, ErrorsNameTheFileAndMember) {
   gd::testing::ScratchDir dir("npz_errors");
   const auto path = dir.path() / "d.npz";
   gd::assets::WriteNpz(path, {{"depths", NpyF8("(2,)", {1, 2})}, {"bad", "not an npy"}}, false);
-  std::string error = ErrorOf([&] { gd::assets::ReadNpzArray(path, "disparity"); });
+  std::string error = InputErrorOf([&] { gd::assets::ReadNpzArray(path, "disparity"); });
   EXPECT_NE(error.find("d.npz: no array 'disparity' (the archive has 'depths', 'bad')"),
             std::string::npos)
       << error;
-  error = ErrorOf([&] { gd::assets::ReadNpz(path); });
+  error = InputErrorOf([&] { gd::assets::ReadNpz(path); });
   EXPECT_NE(error.find("d.npz: member 'bad.npy'"), std::string::npos) << error;
   gd::testing::WriteFile(dir.path() / "plain.npz", "PK but not really a zip");
-  error = ErrorOf([&] { gd::assets::ReadNpz(dir.path() / "plain.npz"); });
+  error = InputErrorOf([&] { gd::assets::ReadNpz(dir.path() / "plain.npz"); });
   EXPECT_NE(error.find("plain.npz: cannot open as an .npz (zip) archive"), std::string::npos)
       << error;
 }

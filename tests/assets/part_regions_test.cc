@@ -24,13 +24,10 @@ using gd::testing::BoxMesh;
 using gd::testing::ScratchDir;
 using gd::testing::WriteFile;
 
+// Never empty, so a missing throw reads plainly in a failed find().
 std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "(no InputError)";
+  const std::string error = gd::testing::InputErrorOf(f);
+  return error.empty() ? "(no InputError)" : error;
 }
 
 // A 10 cm bar along x in two 5 cm pieces; the rules below split it into a

@@ -17,6 +17,7 @@ using gd::InputError;
 using gd::assets::TaskGraspDataset;
 using gd::assets::TaskGraspSplitPart;
 using gd::assets::TaskGraspStage1Label;
+using gd::testing::InputErrorOf;
 using gd::testing::NpyF8;
 using gd::testing::ScratchDir;
 using gd::testing::WriteFile;
@@ -36,15 +37,6 @@ const char kMiscPklHex[] =
     "8002284e4e4e7d71002858070000003030395f70616e7101580d000000736175636570616e2e6e2e3031710258"
     "100000003132345f7061696e745f726f6c6c6572710358110000007061696e745f726f6c6c65722e6e2e3031"
     "7104757471052e";
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 class TaskGraspReaderTest : public ::testing::Test {
  protected:
@@ -94,7 +86,7 @@ TEST_F(TaskGraspReaderTest, ReadsPerPointPartLabels) {
 
   WriteFile(root_ / "scans/009_pan/parts.json",
             R"({"schema": 1, "per": "point", "labels": ["handle"]})");
-  const std::string error = ErrorOf([&] { TaskGraspDataset(root_).LoadCloud("009_pan"); });
+  const std::string error = InputErrorOf([&] { TaskGraspDataset(root_).LoadCloud("009_pan"); });
   EXPECT_NE(error.find("parts.json"), std::string::npos) << error;
   EXPECT_NE(error.find("one label per point (2), found 1"), std::string::npos) << error;
 }
@@ -124,7 +116,7 @@ TEST_F(TaskGraspReaderTest, ReadsTaskPartsAndNamesTheBadKey) {
   EXPECT_EQ(parts.at("009_pan").at("pick up"), "handle");
   EXPECT_EQ(parts.at("009_pan").at("pour"), "body");
   WriteFile(root_ / "task_parts.json", R"({"schema": 1, "objects": {"009_pan": {"pour": 3}}})");
-  const std::string error = ErrorOf([&] { TaskGraspDataset(root_).TaskParts(); });
+  const std::string error = InputErrorOf([&] { TaskGraspDataset(root_).TaskParts(); });
   EXPECT_NE(error.find("task_parts.json: key 'objects.009_pan.pour': expected a part name"),
             std::string::npos)
       << error;
@@ -136,7 +128,7 @@ TEST_F(TaskGraspReaderTest, LoadsGraspPoses) {
   EXPECT_TRUE(X_OG.translation().isApprox(Eigen::Vector3d(0.1, 0, 0.02)));
   // The approach axis (+x of the gripper) points along the object's +y.
   EXPECT_TRUE((X_OG.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY()));
-  const std::string error = ErrorOf([&] { dataset.LoadGrasp("009_pan", 4); });
+  const std::string error = InputErrorOf([&] { dataset.LoadGrasp("009_pan", 4); });
   EXPECT_NE(error.find("grasps/4/grasp.npy: expected a rigid"), std::string::npos) << error;
 }
 
@@ -167,21 +159,21 @@ TEST_F(TaskGraspReaderTest, MalformedLinesNameFileAndLine) {
   const TaskGraspDataset dataset(root_);
   // The blank line 2 still counts.
   WriteFile(root_ / "task2_results.txt", "009_pan-3-pick up:1\n\n009_pan-x-pour:1\n");
-  std::string error = ErrorOf([&] { dataset.Labels(); });
+  std::string error = InputErrorOf([&] { dataset.Labels(); });
   EXPECT_NE(error.find("task2_results.txt:3: "), std::string::npos) << error;
   EXPECT_NE(error.find("'009_pan-x-pour:1'"), std::string::npos) << error;
 
   WriteFile(root_ / "task2_results.txt", "009_pan-3-pick up:2\n");
-  error = ErrorOf([&] { dataset.Labels(); });
+  error = InputErrorOf([&] { dataset.Labels(); });
   EXPECT_NE(error.find("task2_results.txt:1: "), std::string::npos) << error;
   EXPECT_NE(error.find("label 1, -1, 0 or -2"), std::string::npos) << error;
 
   WriteFile(root_ / "task2_results.txt", "009_pan-3-pick-up:1\n");  // a '-' in the task
-  error = ErrorOf([&] { dataset.Labels(); });
+  error = InputErrorOf([&] { dataset.Labels(); });
   EXPECT_NE(error.find("task2_results.txt:1: "), std::string::npos) << error;
 
   WriteFile(root_ / "task1_results.txt", "009_pan-pour-True\n009_pan-pour-Maybe\n");
-  error = ErrorOf([&] { dataset.Stage1(); });
+  error = InputErrorOf([&] { dataset.Stage1(); });
   EXPECT_NE(error.find("task1_results.txt:2: "), std::string::npos) << error;
 }
 
@@ -189,7 +181,7 @@ TEST_F(TaskGraspReaderTest, ReadsWordNetClassesFromMiscPkl) {
   const TaskGraspDataset dataset(root_);
   EXPECT_EQ(dataset.ClassOf("009_pan"), "saucepan.n.01");
   EXPECT_EQ(dataset.WordNetClasses().size(), 2u);
-  const std::string error = ErrorOf([&] { dataset.ClassOf("001_mug"); });
+  const std::string error = InputErrorOf([&] { dataset.ClassOf("001_mug"); });
   EXPECT_NE(error.find("misc.pkl: no WordNet class for object '001_mug'"), std::string::npos)
       << error;
 }
@@ -200,13 +192,13 @@ TEST_F(TaskGraspReaderTest, LoadsSplitFiles) {
   ASSERT_EQ(val.size(), 1u);
   EXPECT_EQ(val[0].grasp_id, 7);
   EXPECT_EQ(val[0].task, "paint");
-  EXPECT_NE(ErrorOf([&] { dataset.LoadSplit('x', 0, TaskGraspSplitPart::kVal); }), "");
-  EXPECT_NE(ErrorOf([&] { dataset.LoadSplit('o', 4, TaskGraspSplitPart::kVal); }), "");
+  EXPECT_NE(InputErrorOf([&] { dataset.LoadSplit('x', 0, TaskGraspSplitPart::kVal); }), "");
+  EXPECT_NE(InputErrorOf([&] { dataset.LoadSplit('o', 4, TaskGraspSplitPart::kVal); }), "");
 }
 
 TEST(TaskGraspReader, RefusesAFolderWithoutScans) {
   ScratchDir dir("taskgrasp_empty");
-  EXPECT_NE(ErrorOf([&] { TaskGraspDataset dataset(dir.path()); }).find("'scans/'"),
+  EXPECT_NE(InputErrorOf([&] { TaskGraspDataset dataset(dir.path()); }).find("'scans/'"),
             std::string::npos);
 }
 

@@ -25,6 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using gd::harness::ParseSuite;
 using gd::harness::Suite;
+using gd::testing::InputErrorOf;
 
 constexpr char kSuite[] = R"(suite: tg
 benchmarks:
@@ -32,15 +33,6 @@ benchmarks:
 hands: [allegro, robotiq-2f85]
 methods: [random-candidate, heuristic-palm-facing]
 )";
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const gd::InputError& e) {
-    return e.what();
-  }
-  return "";
-}
 
 // Every candidate of every mini object, at its pose with the jaws open: the
 // cloud points between the pads identify the task's part exactly when the
@@ -84,7 +76,8 @@ TEST(TaskGraspTrialsTest, PiaOnTheCloudAgreesWithTheLabelsForEveryCandidate) {
 TEST(TaskGraspTrialsTest, TrialsAreTheFoldsSamplesForTheNamedHandsAndScoreByLabel) {
   gd::testing::ScratchDir dir("tg_trials");
   const Suite given = ParseSuite(kSuite, "tg.yaml", dir.path());
-  EXPECT_NE(ErrorOf([&] { gd::harness::ExpandTrials(given); }).find("no root"), std::string::npos);
+  EXPECT_NE(InputErrorOf([&] { gd::harness::ExpandTrials(given); }).find("no root"),
+            std::string::npos);
   const Suite suite = gd::harness::WithMiniInputs(given, dir.path() / "inputs");
   const gd::assets::TaskGraspDataset dataset(dir.path() / "inputs/mini-taskgrasp");
   const gd::metrics::TaskGraspEvalSet eval_set = gd::metrics::LoadTaskGraspEvalSet(dataset, 't', 0);
@@ -130,7 +123,7 @@ TEST(TaskGraspTrialsTest, TrialsAreTheFoldsSamplesForTheNamedHandsAndScoreByLabe
 
 TEST(TaskGraspTrialsTest, SuiteKeysAreChecked) {
   const auto error = [](const std::string& yaml) {
-    return ErrorOf([&] { ParseSuite(yaml, "s.yaml", fs::current_path()); });
+    return InputErrorOf([&] { ParseSuite(yaml, "s.yaml", fs::current_path()); });
   };
   EXPECT_NE(error(R"(benchmarks: [{name: mini-taskgrasp, split: x/9}]
 hands: [robotiq-2f85]

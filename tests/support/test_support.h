@@ -5,8 +5,11 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
+
+#include "assets/error.h"
 
 namespace gd::testing {
 
@@ -57,6 +60,16 @@ inline std::string Npy(const std::string& descr, const std::string& shape,
 // Little-endian doubles.
 inline std::string NpyF8(const std::string& shape, const std::vector<double>& values) {
   return Npy("<f8", shape, Raw(values));
+}
+
+// The message of the gd::InputError that `f` throws, or "" when it throws none.
+inline std::string InputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
 }
 
 void WriteFile(const std::filesystem::path& path, const std::string& bytes);
