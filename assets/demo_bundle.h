@@ -1,0 +1,102 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gd::assets {
+
+// A human demonstration: what the neural stages (video generator, depth
+// model, hand estimator) hand over, or what the synthetic generator makes.
+// One folder per (object, task, generator, sample):
+//
+//   demo.json        schema 1: the fields of DemoBundle below except frames
+//   frames.npz       per-frame arrays, T = frame_count (float64 unless noted):
+//                      X_CW          T×4×4  the wrist in the camera frame
+//                      keypoints_C   T×21×3 OpenPose order, camera frame, metres
+//                      hand_valid    T      uint8: 1 when the hand was found
+//                      X_CO          T×4×4  the object in the camera frame (optional)
+//                      mano_global_orient T×3×3, mano_hand_pose T×15×3×3,
+//                      mano_betas T×10, mano_vertices_C T×778×3 (optional,
+//                      all or none)
+//   rgb/00000.png    optional, 8-bit RGB, one per frame
+//   depth/00000.png  optional, 16-bit depth in millimetres (0 = no depth), or
+//   depth.npz        key "depths", float32 T×H×W, in `depth_units`
+//   hand_mask/00000.png, object_mask/00000.png   optional, 8-bit, nonzero = in
+//
+// Frames: C is the camera, OpenCV convention (x right, y down, z forward);
+// W the wrist (MANO's root joint, axes of global_orient); O the object frame
+// of the benchmark's asset. Units: metres, radians.
+struct CameraIntrinsics {
+  int width = 0, height = 0;  // pixels
+  double fx = 0, fy = 0;      // pixels
+  double cx = 0, cy = 0;      // pixels
+};
+
+struct DemoFrame {
+  Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();
+  std::array<Eigen::Vector3d, 21> keypoints_C{};  // OpenPose order
+  bool hand_valid = true;
+  std::optional<Eigen::Isometry3d> X_CO;
+  // MANO (HaMeR's parameterisation: rotation matrices relative to the flat hand).
+  struct Mano {
+    Eigen::Matrix3d global_orient = Eigen::Matrix3d::Identity();
+    std::array<Eigen::Matrix3d, 15> hand_pose{};
+    Eigen::Matrix<double, 10, 1> betas = Eigen::Matrix<double, 10, 1>::Zero();
+    Eigen::Matrix<double, 3, 778> vertices_C = Eigen::Matrix<double, 3, 778>::Zero();
+  };
+  std::optional<Mano> mano;
+};
+
+struct DemoBundle {
+  int schema = 1;
+  std::string instruction;  // "Pick up the mug to drink from it."
+  std::string task;         // "drink"
+  std::string object;       // the benchmark's object code
+  std::string part;         // the task part the demonstration should grasp
+  std::string generator;    // "synthetic", "veo-2", ... (synthetic bundles say so)
+  std::string prompt;       // what the generator was asked, verbatim
+  std::string hand_side = "right";  // "right" or "left"
+  CameraIntrinsics camera;
+  int frame_count = 0;
+  int grasp_frame = -1;  // the frame where the hand holds the object
+  // "metres" | "millimetres" | "relative-disparity" (Video-Depth-Anything's
+  // affine-invariant output) for depth.npz; PNG depth is always millimetres.
+  std::string depth_units = "metres";
+  bool has_rgb = false, has_depth = false, has_hand_mask = false, has_object_mask = false;
+  std::string notes;  // free text: corruption profile, importer, ...
+  std::vector<DemoFrame> frames;  // frame_count entries
+  // Images are files beside demo.json (DemoImagePath), written by whoever
+  // makes them (render/, importers) and checked, not held, here.
+};
+
+enum class DemoImage { kRgb, kDepth, kHandMask, kObjectMask };
+
+// `<dir>/rgb/00042.png` and so on.
+std::filesystem::path DemoImagePath(const std::filesystem::path& dir, DemoImage image, int frame);
+
+// Writes demo.json and frames.npz (creating `dir`); the images must be there
+// already or be written after. Round-trips exactly through ReadDemoBundle.
+// Throws gd::InputError naming the path that cannot be written.
+void WriteDemoBundle(const std::filesystem::path& dir, const DemoBundle& bundle);
+
+// Reads demo.json and frames.npz. Throws gd::InputError naming the file, the
+// field and, for per-frame data, the frame, for the first thing wrong.
+DemoBundle ReadDemoBundle(const std::filesystem::path& dir);
+
+// What `gdbench demo check` reports: every problem found, in reading order
+// (file, field, frame), each a full sentence; empty when the bundle is sound.
+// Beyond ReadDemoBundle's checks: rotations are orthonormal with det +1
+// (1e-6), keypoints finite and the wrist keypoint at X_CW's origin (1 mm),
+// grasp_frame in range, every flagged image present for every frame with
+// the camera's size and the expected PNG type (read from the PNG header).
+struct DemoCheckResult {
+  std::vector<std::string> problems;
+  bool ok() const { return problems.empty(); }
+};
+DemoCheckResult CheckDemoBundle(const std::filesystem::path& dir);
+
+}  // namespace gd::assets
