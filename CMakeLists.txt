@@ -39,6 +39,17 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
 
+# OpenCV's component packages ship no CMake config or .pc file (see
+# shared/reference/build.md): imported targets opencv::<component> of our own.
+find_path(GD_OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(component core imgproc imgcodecs)
+  find_library(GD_OPENCV_${component}_LIBRARY opencv_${component} REQUIRED)
+  add_library(opencv::${component} UNKNOWN IMPORTED)
+  set_target_properties(opencv::${component} PROPERTIES
+    IMPORTED_LOCATION ${GD_OPENCV_${component}_LIBRARY}
+    INTERFACE_INCLUDE_DIRECTORIES ${GD_OPENCV_INCLUDE_DIR})
+endforeach()
+
 include(cmake/GdModule.cmake)
 
 # Headers are included as "module/file.h" from the project root.

@@ -10,4 +10,5 @@ target_compile_definitions(gd_test_support PUBLIC GD_SHARED_DIR="${GD_SHARED_DIR
 add_subdirectory(assets)
 add_subdirectory(metrics)
 add_subdirectory(harness)
+add_subdirectory(render)
 add_subdirectory(results)

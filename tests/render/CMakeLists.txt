@@ -1,0 +1,1 @@
+gd_add_test_suite(render DEPS opencv::imgcodecs opencv::core)
