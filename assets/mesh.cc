@@ -152,4 +152,59 @@ std::string EncodeMsh(const TriangleMesh& mesh) {
   return bytes;
 }
 
+TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                         int segments) {
+  if (!(radius > 0) || segments < 4) {
+    throw InputError(fmt::format("capsule: expected radius > 0 and >= 4 segments, found {} and {}",
+                                 radius, segments));
+  }
+  Eigen::Vector3d axis = b - a;
+  const double length = axis.norm();
+  axis = length > 1e-12 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
+  const int rings = std::max(1, segments / 4);  // per hemisphere, pole excluded
+  // Latitude rows from the pole behind a to the pole beyond b; each row is a
+  // circle of `segments` vertices around its centre on the axis.
+  std::vector<std::pair<Eigen::Vector3d, double>> rows;  // (centre, circle radius)
+  for (int k = rings - 1; k >= 0; --k) {
+    const double phi = M_PI / 2 * k / rings;  // 0 at the equator
+    rows.emplace_back(a - radius * std::sin(phi) * axis, radius * std::cos(phi));
+  }
+  for (int k = 0; k < rings; ++k) {
+    const double phi = M_PI / 2 * k / rings;
+    rows.emplace_back(b + radius * std::sin(phi) * axis, radius * std::cos(phi));
+  }
+  TriangleMesh mesh;
+  mesh.name = "capsule";
+  const int n_rows = static_cast<int>(rows.size());
+  mesh.vertices.resize(3, n_rows * segments + 2);
+  for (int r = 0; r < n_rows; ++r) {
+    for (int s = 0; s < segments; ++s) {
+      const double theta = 2 * M_PI * s / segments;
+      mesh.vertices.col(r * segments + s) =
+          rows[r].first + rows[r].second * (std::cos(theta) * u + std::sin(theta) * w);
+    }
+  }
+  const int pole_a = n_rows * segments, pole_b = pole_a + 1;
+  mesh.vertices.col(pole_a) = a - radius * axis;
+  mesh.vertices.col(pole_b) = b + radius * axis;
+  std::vector<Eigen::Vector3i> faces;
+  // u, w, axis is right-handed, so (s, s+1) runs anticlockwise seen from +axis.
+  for (int s = 0; s < segments; ++s) {
+    const int s1 = (s + 1) % segments;
+    faces.emplace_back(pole_a, s1, s);
+    for (int r = 0; r + 1 < n_rows; ++r) {
+      const int i0 = r * segments + s, i1 = r * segments + s1;
+      const int j0 = (r + 1) * segments + s, j1 = (r + 1) * segments + s1;
+      faces.emplace_back(i0, i1, j1);
+      faces.emplace_back(i0, j1, j0);
+    }
+    const int last = (n_rows - 1) * segments;
+    faces.emplace_back(last + s, last + s1, pole_b);
+  }
+  mesh.faces.resize(3, static_cast<Eigen::Index>(faces.size()));
+  for (size_t f = 0; f < faces.size(); ++f) mesh.faces.col(static_cast<Eigen::Index>(f)) = faces[f];
+  return mesh;
+}
+
 }  // namespace gd::assets

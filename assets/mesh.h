@@ -33,6 +33,13 @@ TriangleMesh ReadMesh(const std::filesystem::path& path);
 // Writes meshes as one OBJ file with an `o <name>` group each.
 void WriteObjGroups(const std::filesystem::path& path, const std::vector<TriangleMesh>& meshes);
 
+// The capsule around segment a–b (metres) with `radius`: a closed, outward-
+// wound surface of two hemispheres and a cylinder, `segments` around the axis
+// and segments / 4 rings per hemisphere, for rendering and contact tests of
+// capsule skins. Vertices lie on the exact surface.
+TriangleMesh CapsuleMesh(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius,
+                         int segments = 16);
+
 // MuJoCo's binary .msh format (vertex and face counts, float32 vertices, int32
 // faces): exact, fast to parse, and read from a VFS without a temporary file.
 std::string EncodeMsh(const TriangleMesh& mesh);

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "assets/error.h"
+#include "assets/scene.h"
 #include "tests/support/test_support.h"
 
 namespace {
@@ -130,6 +131,34 @@ TEST(MeshTest, EncodeMshLayout) {
   std::memcpy(header, bytes.data(), 16);
   EXPECT_EQ(header[0], 3);
   EXPECT_EQ(header[3], 1);
+}
+
+}  // namespace
+
+namespace {
+
+// A capsule's vertices lie on its surface, its faces are wound outward (the
+// signed volume is positive) and the volume approaches πr²L + 4/3πr³ as the
+// tessellation refines (inscribed, so from below).
+TEST(CapsuleMeshTest, ClosedOutwardAndOnTheSurface) {
+  const Eigen::Vector3d a(0.1, -0.2, 0.3), b(0.1, 0.05, 0.35);
+  const double r = 0.01, length = (b - a).norm();
+  const double exact = M_PI * r * r * length + 4.0 / 3 * M_PI * r * r * r;
+  double previous = 0;
+  for (int segments : {8, 16, 64}) {
+    const gd::assets::TriangleMesh mesh = gd::assets::CapsuleMesh(a, b, r, segments);
+    for (int v = 0; v < mesh.num_vertices(); ++v) {
+      const Eigen::Vector3d p = mesh.vertices.col(v);
+      const double t = std::clamp((p - a).dot(b - a) / (length * length), 0.0, 1.0);
+      EXPECT_NEAR((p - (a + t * (b - a))).norm(), r, 1e-12);
+    }
+    const double volume = gd::assets::MeshVolume(mesh);
+    EXPECT_GT(volume, previous);
+    EXPECT_LT(volume, exact);
+    previous = volume;
+  }
+  EXPECT_GT(previous, 0.99 * exact);
+  EXPECT_THROW(gd::assets::CapsuleMesh(a, b, 0, 16), gd::InputError);
 }
 
 }  // namespace
