@@ -47,7 +47,9 @@ foreach(component core imgproc imgcodecs)
   add_library(opencv::${component} UNKNOWN IMPORTED)
   set_target_properties(opencv::${component} PROPERTIES
     IMPORTED_LOCATION ${GD_OPENCV_${component}_LIBRARY}
-    INTERFACE_INCLUDE_DIRECTORIES ${GD_OPENCV_INCLUDE_DIR})
+    INTERFACE_INCLUDE_DIRECTORIES ${GD_OPENCV_INCLUDE_DIR}
+    # SYSTEM: OpenCV 4.6's headers warn under C++20.
+    INTERFACE_SYSTEM_INCLUDE_DIRECTORIES ${GD_OPENCV_INCLUDE_DIR})
 endforeach()
 
 include(cmake/GdModule.cmake)
