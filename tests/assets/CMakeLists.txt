@@ -1,1 +1,1 @@
-gd_add_test_suite(assets)
+gd_add_test_suite(assets DEPS gd_opencv)
