@@ -1,1 +1,1 @@
-gd_add_test_suite(assets DEPS gd_opencv)
+gd_add_test_suite(assets DEPS opencv::imgcodecs opencv::core)
