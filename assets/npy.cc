@@ -247,6 +247,40 @@ NdArray ParseNpy(std::string_view bytes, const std::string& source_name) {
   return array;
 }
 
+std::string EncodeNpy(const std::string& dtype, const std::vector<int64_t>& shape,
+                      const void* data) {
+  const std::optional<std::string> descr = NormaliseDescr(dtype);
+  if (!descr || *descr == "|O") {
+    throw InputError(fmt::format("EncodeNpy: unsupported dtype '{}'", dtype));
+  }
+  NdArray array{*descr, shape, false, {}, {}};
+  for (int64_t dim : shape) {
+    if (dim < 0) throw InputError("EncodeNpy: negative dimension in " + array.ShapeString());
+  }
+  std::string header = fmt::format("{{'descr': '{}', 'fortran_order': False, 'shape': {}, }}",
+                                   array.dtype, array.ShapeString());
+  // np.save leaves room for the first dimension to grow to 21 digits, so that
+  // appending rows can rewrite the header in place; matched for equal bytes.
+  constexpr size_t kGrowthAxisMaxDigits = 21;
+  if (!shape.empty()) header.append(kGrowthAxisMaxDigits - std::to_string(shape[0]).size(), ' ');
+  // As NumPy: 1 to 64 spaces, so a header already aligned still gets 64.
+  constexpr size_t kPreamble = 10, kAlign = 64;
+  header.append(kAlign - (kPreamble + header.size() + 1) % kAlign, ' ');
+  header += '\n';
+  if (header.size() > 0xffff) {
+    throw InputError(fmt::format("EncodeNpy: a header of {} bytes needs format 2.0, not written",
+                                 header.size()));
+  }
+  std::string out(kMagic);
+  out += '\x01';
+  out += '\x00';
+  out += static_cast<char>(header.size() & 0xff);
+  out += static_cast<char>(header.size() >> 8);
+  out += header;
+  out.append(static_cast<const char*>(data), static_cast<size_t>(array.size() * array.ItemSize()));
+  return out;
+}
+
 NdArray ReadNpy(const std::filesystem::path& path) {
   return ParseNpy(ReadFileBytes(path), path.string());
 }

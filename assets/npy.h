@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "assets/py_value.h"
 
@@ -18,5 +19,14 @@ NdArray ReadNpy(const std::filesystem::path& path);
 
 // As ReadNpy, for the bytes of a file; `source_name` starts the messages.
 NdArray ParseNpy(std::string_view bytes, const std::string& source_name);
+
+// The bytes np.save writes for a C-order array: format 1.0, the header dict
+// with NumPy's spare room for growing the first axis, padded with spaces and
+// a '\n' to a multiple of 64 bytes, then `data`, size() * item size bytes in
+// the byte order `dtype` names ("<f8", "<f4", "|u1": any numeric descr
+// NormaliseDescr accepts). Throws gd::InputError for an object or unknown
+// dtype, a negative dimension, or a header past format 1.0's 65535 bytes.
+std::string EncodeNpy(const std::string& dtype, const std::vector<int64_t>& shape,
+                      const void* data);
 
 }  // namespace gd::assets

@@ -1,5 +1,6 @@
 // gdbench: the one command line of GraspDreamer Bench (see shared design).
-// Exit codes: 0 success, 1 a failed run, 2 bad usage or input.
+// Exit codes: 0 success, 1 a failed run (or a check that found problems),
+// 2 bad usage or input.
 
 #include <fmt/format.h>
 
@@ -7,6 +8,7 @@
 #include <iostream>
 #include <map>
 
+#include "assets/demo_bundle.h"
 #include "assets/error.h"
 #include "assets/mesh.h"
 #include "assets/npy.h"
@@ -97,6 +99,34 @@ void LabelParts(const fs::path& regions_path, const fs::path& object, const std:
                              100.0 * counts[part] / std::max<size_t>(1, labels.labels.size()));
   }
   std::cerr << fmt::format("wrote {}\n", out.string());
+}
+
+// `demo check`: every problem on its own line, or one line saying what the
+// sound bundle holds.
+int CheckDemo(const fs::path& dir) {
+  const gd::assets::DemoCheckResult result = gd::assets::CheckDemoBundle(dir);
+  if (!result.ok()) {
+    for (const std::string& problem : result.problems) std::cout << problem << "\n";
+    std::cerr << fmt::format("gdbench: {}: {} problem{}\n", dir.string(), result.problems.size(),
+                             result.problems.size() == 1 ? "" : "s");
+    return kExitFailedRun;
+  }
+  const gd::assets::DemoBundle bundle = gd::assets::ReadDemoBundle(dir);
+  std::string holds =
+      fmt::format("{} frames, generator {}, {} hand, grasp at frame {}", bundle.frame_count,
+                  bundle.generator, bundle.hand_side, bundle.grasp_frame);
+  if (bundle.frames[0].X_CO) holds += ", object poses";
+  if (bundle.frames[0].mano) holds += ", MANO";
+  if (bundle.has_rgb) holds += ", rgb";
+  if (bundle.has_depth) {
+    std::error_code ec;
+    holds += fs::exists(dir / "depth.npz", ec) ? fmt::format(", depth.npz ({})", bundle.depth_units)
+                                               : std::string(", depth PNGs (millimetres)");
+  }
+  if (bundle.has_hand_mask) holds += ", hand masks";
+  if (bundle.has_object_mask) holds += ", object masks";
+  std::cout << fmt::format("{}: ok ({})\n", dir.string(), holds);
+  return 0;
 }
 
 }  // namespace
@@ -225,6 +255,21 @@ int main(int argc, char** argv) {
                           "Output file (default: parts.json beside the object, where the "
                           "readers look for it)");
 
+  CLI::App* demo = app.add_subcommand(
+      "demo", "Demonstration bundles: demo.json, frames.npz and images (format in README)");
+  demo->require_subcommand(1);
+  CLI::App* demo_check = demo->add_subcommand(
+      "check", "Check a bundle: print 'DIR: ok (...)', or every problem on its own line (exit 1)");
+  demo_check->footer(
+      "Checks the schema, array shapes and dtypes, rigid poses and rotations (1e-6), the wrist "
+      "keypoint at X_CW's origin (1 mm), grasp_frame, and every flagged image's PNG type and "
+      "size. Each problem names the file, the field and the frame. Exit 0 sound, 1 problems, 2 "
+      "bad usage.");
+  std::string demo_dir;
+  demo_check->add_option("DIR", demo_dir, "The bundle's folder (the one holding demo.json)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -288,6 +333,7 @@ int main(int argc, char** argv) {
                                             gd::results::TableFormat::kMarkdown);
       return 0;
     }
+    if (demo_check->parsed()) return CheckDemo(demo_dir);
     if (inspect->parsed()) {
       gd::assets::HandLoadOptions hand_options;
       hand_options.search_paths.assign(search_paths.begin(), search_paths.end());

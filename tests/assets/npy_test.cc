@@ -404,3 +404,62 @@ TEST(ParseNpy, TruncationsAndFlipsOfSmallFiles) {
     }
   }
 }
+
+// np.save(f, np.arange(6.0).reshape(2, 3)), byte for byte: the dict, 20
+// spaces of room for the first axis, padding to 128 bytes, '\n', the data.
+TEST(EncodeNpy, MatchesNumpysBytesForA2x3Float64Array) {
+  const std::vector<double> values = {0, 1, 2, 3, 4, 5};
+  const std::string bytes = gd::assets::EncodeNpy("<f8", {2, 3}, values.data());
+  const std::string dict = "{'descr': '<f8', 'fortran_order': False, 'shape': (2, 3), }";
+  const std::string expected =
+      Lit("\x93NUMPY\x01\x00\x76\x00") + dict + std::string(128 - 10 - dict.size() - 1, ' ') + "\n";
+  ASSERT_EQ(bytes.size(), 128u + 48u);
+  EXPECT_EQ(bytes.substr(0, 128), expected);
+  EXPECT_EQ(bytes.substr(128), Raw(values));
+}
+
+TEST(EncodeNpy, TupleSpellingsAndNumpysFullBlockOfPadding) {
+  const float f[3] = {1.5f, -2, 3};
+  const uint8_t u = 7;
+  const std::string one_d = gd::assets::EncodeNpy("<f4", {3}, f);
+  EXPECT_EQ(one_d.substr(10, 57), "{'descr': '<f4', 'fortran_order': False, 'shape': (3,), }");
+  const std::string zero_d = gd::assets::EncodeNpy("u1", {}, &u);
+  // No growth room for a 0-d array: the padding starts right after the dict.
+  EXPECT_EQ(zero_d.substr(10, 56), "{'descr': '|u1', 'fortran_order': False, 'shape': (), } ");
+  EXPECT_EQ(zero_d.size(), 129u);
+  EXPECT_EQ(zero_d.back(), '\x07');
+  // A header that would end exactly on a 64-byte boundary gets 64 more
+  // spaces, as NumPy's (64 - n % 64) padding does.
+  const std::string aligned =
+      gd::assets::EncodeNpy("<f8", {0, 7, 7777777777, 77777777777, 77777777777}, nullptr);
+  ASSERT_EQ(aligned.size(), 192u);
+  EXPECT_EQ(static_cast<unsigned char>(aligned[8]), 182u);
+  EXPECT_EQ(aligned.substr(127), std::string(64, ' ') + "\n");
+}
+
+TEST(EncodeNpy, RoundTripsThroughParseNpy) {
+  const std::vector<double> doubles = {0.1, -2.5e-300, 1e308, -0.0, 3, 4};
+  const std::vector<float> floats = {0.25f, -1, 7};
+  const std::vector<uint8_t> bytes = {0, 1, 255, 3};
+  struct Case {
+    std::string dtype;
+    std::vector<int64_t> shape;
+    const void* data;
+    std::string raw;
+  };
+  for (const Case& c : std::vector<Case>{{"<f8", {1, 2, 3}, doubles.data(), Raw(doubles)},
+                                         {"<f4", {3}, floats.data(), Raw(floats)},
+                                         {"|u1", {2, 2}, bytes.data(), Raw(bytes)},
+                                         {"<f8", {0, 4}, nullptr, ""}}) {
+    const std::string file = gd::assets::EncodeNpy(c.dtype, c.shape, c.data);
+    EXPECT_EQ((10 + static_cast<unsigned char>(file[8]) + 256 * file[9]) % 64, 0) << c.dtype;
+    const NdArray array = ParseNpy(file, "encoded");
+    EXPECT_EQ(array.dtype, c.dtype);
+    EXPECT_EQ(array.shape, c.shape);
+    EXPECT_FALSE(array.fortran_order);
+    EXPECT_EQ(array.data, c.raw);
+  }
+  EXPECT_THROW(gd::assets::EncodeNpy("|O", {1}, nullptr), InputError);
+  EXPECT_THROW(gd::assets::EncodeNpy("<c16", {1}, nullptr), InputError);
+  EXPECT_THROW(gd::assets::EncodeNpy("<f8", {-1}, nullptr), InputError);
+}
