@@ -1,5 +1,7 @@
 # The embedded mini suite's generator.
 add_subdirectory(mini)
+# Synthetic human hand demonstrations for the mini suite.
+add_subdirectory(synthetic)
 
 if(GD_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -1,1 +1,1 @@
-gd_add_test_suite(harness DEPS gd_benchmarks fmt::fmt)
+gd_add_test_suite(harness DEPS gd_benchmarks gd_synthetic fmt::fmt)
