@@ -11,7 +11,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "assets/demo_bundle.h"
 #include "assets/error.h"
+#include "assets/npy.h"
 #include "assets/npz.h"
 
 namespace gd::assets {
@@ -206,30 +208,6 @@ VideoDepth ReadDepthNpz(const fs::path& file) {
   const std::vector<double> values = array.ToDoubles();
   depth.depths.assign(values.begin(), values.end());
   return depth;
-}
-
-std::string NpyFloat32(const VideoDepth& depth) {
-  static_assert(std::endian::native == std::endian::little, "'<f4' is written from memory");
-  std::string header =
-      fmt::format("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}, {}, {}), }}",
-                  depth.frame_count, depth.height, depth.width);
-  // The preamble (10 bytes), header and its newline fill whole 64-byte blocks.
-  header.append(63 - (10 + header.size()) % 64, ' ');
-  header += '\n';
-  std::string out("\x93NUMPY\x01\x00", 8);
-  out += static_cast<char>(header.size() & 0xff);
-  out += static_cast<char>(header.size() >> 8);
-  out += header;
-  const size_t offset = out.size();
-  out.resize(offset + depth.depths.size() * sizeof(float));
-  std::memcpy(out.data() + offset, depth.depths.data(), depth.depths.size() * sizeof(float));
-  return out;
-}
-
-// As DemoImagePath(dir, DemoImage::kRgb, frame) documents it; that helper is
-// implemented with the bundle reader, which this importer does not need.
-fs::path RgbPath(const fs::path& bundle_dir, int frame) {
-  return bundle_dir / "rgb" / fmt::format("{:05d}.png", frame);
 }
 
 }  // namespace
@@ -432,7 +410,10 @@ void WriteDemoDepth(const VideoDepth& depth, const fs::path& bundle_dir) {
   if (error) {
     throw InputError(fmt::format("{}: cannot create: {}", bundle_dir.string(), error.message()));
   }
-  WriteNpz(bundle_dir / "depth.npz", {{"depths", NpyFloat32(depth)}}, true);
+  WriteNpz(bundle_dir / "depth.npz",
+           {{"depths", EncodeNpy("<f4", {depth.frame_count, depth.height, depth.width},
+                                 depth.depths.data())}},
+           true);
 }
 
 VideoFrames ListVideoFrames(const fs::path& dir) {
@@ -484,7 +465,7 @@ void WriteDemoRgb(const VideoFrames& frames, const fs::path& bundle_dir) {
     if (image.empty()) {
       throw InputError(fmt::format("{}: cannot decode the image", frames.files[i].string()));
     }
-    const fs::path out = RgbPath(bundle_dir, i);
+    const fs::path out = DemoImagePath(bundle_dir, DemoImage::kRgb, i);
     bool written = false;
     try {
       written = cv::imwrite(out.string(), image);

@@ -44,8 +44,7 @@ TEST(RaycastTest, DepthIsAlongTheCameraAxisAndCoversTheProjectedFace) {
       const size_t i = static_cast<size_t>(v) * 64 + u;
       const bool inside = u >= 22 && u <= 41 && v >= 19 && v <= 28;
       EXPECT_EQ(image.label[i], inside ? 3 : -1) << u << "," << v;
-      if (inside) EXPECT_NEAR(image.depth[i], 1.0, 1e-6) << u << "," << v;
-      if (!inside) EXPECT_EQ(image.depth[i], 0.0f);
+      EXPECT_NEAR(image.depth[i], inside ? 1.0 : 0.0, 1e-6) << u << "," << v;
     }
   }
   // Lambert under a light at the camera: the centre pixel's ray is 0.5 px off
