@@ -9,12 +9,14 @@
 #include <map>
 
 #include "assets/demo_bundle.h"
+#include "assets/demo_import.h"
 #include "assets/error.h"
 #include "assets/mesh.h"
 #include "assets/npy.h"
 #include "assets/part_labels.h"
 #include "assets/part_regions.h"
 #include "benchmarks/mini/mini_suite.h"
+#include "benchmarks/synthetic/synthetic_demo.h"
 #include "harness/inspect.h"
 #include "harness/runner.h"
 #include "harness/suite.h"
@@ -103,6 +105,47 @@ void LabelParts(const fs::path& regions_path, const fs::path& object, const std:
 
 // `demo check`: every problem on its own line, or one line saying what the
 // sound bundle holds.
+int CheckDemo(const fs::path& dir);
+
+// `demo synth`: one bundle into DIR when --object and --task name one pair,
+// else DIR/<object>-<task>/ for every matching pair of the mini suite.
+int SynthesizeDemos(const std::string& object_code, const std::string& task_name,
+                    const gd::benchmarks::synthetic::SyntheticDemoOptions& options,
+                    const fs::path& out) {
+  const bool one = !object_code.empty() && !task_name.empty();
+  int written = 0;
+  for (const gd::benchmarks::MiniObject& object : gd::benchmarks::BuildMiniObjects()) {
+    if (!object_code.empty() && object.code != object_code) continue;
+    for (const gd::benchmarks::MiniTask& task : object.tasks) {
+      if (!task_name.empty() && task.task != task_name) continue;
+      const fs::path dir = one ? out : out / fmt::format("{}-{}", object.code, task.task);
+      const auto demo = gd::benchmarks::synthetic::MakeSyntheticDemo(object, task, options);
+      gd::benchmarks::synthetic::WriteSyntheticDemo(dir, demo);
+      std::cerr << fmt::format("gdbench: {}: {} frames, {} grasp of the {}{}\n", dir.string(),
+                               demo.bundle.frame_count, ToString(demo.truth.grasp_type),
+                               demo.truth.grasped_part,
+                               demo.truth.hallucinated ? " (hallucinated)" : "");
+      ++written;
+    }
+  }
+  if (written == 0) {
+    throw gd::InputError(
+        fmt::format("demo synth: no mini object '{}' with task '{}' (see gdbench assets make-mini)",
+                    object_code.empty() ? "*" : object_code, task_name.empty() ? "*" : task_name));
+  }
+  return 0;
+}
+
+// `demo import`: a bundle from HaMeR outputs, depth and frames on disk.
+int ImportDemoBundle(const gd::assets::DemoImportRequest& request, const fs::path& out) {
+  const gd::assets::DemoImportResult result = gd::assets::ImportDemo(request);
+  gd::assets::WriteDemoBundle(out, result.bundle);
+  if (result.depth) gd::assets::WriteDemoDepth(*result.depth, out);
+  if (result.frames) gd::assets::WriteDemoRgb(*result.frames, out);
+  for (const std::string& note : result.notes) std::cerr << "gdbench: note: " << note << "\n";
+  return CheckDemo(out);
+}
+
 int CheckDemo(const fs::path& dir) {
   const gd::assets::DemoCheckResult result = gd::assets::CheckDemoBundle(dir);
   if (!result.ok()) {
@@ -270,6 +313,62 @@ int main(int argc, char** argv) {
       ->required()
       ->check(CLI::ExistingDirectory);
 
+  CLI::App* demo_synth = demo->add_subcommand(
+      "synth",
+      "Synthetic demonstrations (no neural model) of the mini suite's tasks: the synthetic "
+      "hand's functional grasp, rendered RGB-D, optionally corrupted");
+  std::string synth_object, synth_task, synth_out;
+  gd::benchmarks::synthetic::SyntheticDemoOptions synth;
+  bool synth_no_render = false;
+  demo_synth->add_option("--object", synth_object, "A mini object code (default: all)");
+  demo_synth->add_option("--task", synth_task, "One of its tasks (default: all)");
+  demo_synth
+      ->add_option("--profile", synth.corruption.name,
+                   "Corruption: clean, scale-drift, noisy, depth-affine, single-frame, "
+                   "hallucinating (README)")
+      ->check(CLI::IsMember(gd::benchmarks::synthetic::CorruptionProfileNames()))
+      ->capture_default_str();
+  demo_synth->add_option("--strength", synth.corruption.strength, "The profile's strength")
+      ->capture_default_str();
+  demo_synth->add_option("--seed", synth.seed, "Seed of the grasp and the corruption")
+      ->capture_default_str();
+  demo_synth->add_option("--frames", synth.num_frames, "Frames")->capture_default_str();
+  demo_synth->add_option("--grasp-frame", synth.grasp_frame, "The grasp's frame")
+      ->capture_default_str();
+  demo_synth->add_flag("--no-render", synth_no_render, "Poses and keypoints only, no images");
+  demo_synth
+      ->add_option("--out", synth_out,
+                   "The bundle's folder with --object and --task, else a folder of "
+                   "<object>-<task>/ bundles")
+      ->required();
+
+  CLI::App* demo_import = demo->add_subcommand(
+      "import", "A bundle from HaMeR per-frame outputs, Video-Depth-Anything depth and frames");
+  gd::assets::DemoImportRequest import;
+  std::string import_out, import_depth, import_frames;
+  demo_import
+      ->add_option("--hamer", import.hamer_dir,
+                   "Folder of per-frame HaMeR outputs 00000.npz, ... (keys in README)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  demo_import->add_option("--depth", import_depth,
+                          "Video-Depth-Anything *_depths.npz, or a folder of frame_%05d.exr");
+  demo_import
+      ->add_option("--depth-units", import.depth_units,
+                   "relative-disparity (VDA's relative models) or metres (its metric models)")
+      ->capture_default_str();
+  demo_import->add_option("--frames", import_frames, "Folder of the video's frames (PNG/JPEG)");
+  demo_import->add_option("--instruction", import.instruction, "What the demonstration does");
+  demo_import->add_option("--task", import.task, "The task label")->required();
+  demo_import->add_option("--object", import.object, "The benchmark's object code")->required();
+  demo_import->add_option("--part", import.part, "The task part")->required();
+  demo_import->add_option("--generator", import.generator, "The video generator's name")
+      ->required();
+  demo_import->add_option("--prompt", import.prompt, "The generator's prompt, verbatim");
+  demo_import->add_option("--grasp-frame", import.grasp_frame, "The frame where the hand holds")
+      ->required();
+  demo_import->add_option("--out", import_out, "The bundle's folder")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -334,6 +433,15 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (demo_check->parsed()) return CheckDemo(demo_dir);
+    if (demo_synth->parsed()) {
+      synth.render = !synth_no_render;
+      return SynthesizeDemos(synth_object, synth_task, synth, synth_out);
+    }
+    if (demo_import->parsed()) {
+      if (!import_depth.empty()) import.depth = import_depth;
+      if (!import_frames.empty()) import.frames_dir = import_frames;
+      return ImportDemoBundle(import, import_out);
+    }
     if (inspect->parsed()) {
       gd::assets::HandLoadOptions hand_options;
       hand_options.search_paths.assign(search_paths.begin(), search_paths.end());

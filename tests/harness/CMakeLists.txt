@@ -1,1 +1,4 @@
 gd_add_test_suite(harness DEPS gd_benchmarks gd_synthetic fmt::fmt)
+# The provider tests run the real command line.
+add_dependencies(harness_tests gdbench)
+target_compile_definitions(harness_tests PRIVATE GD_GDBENCH="$<TARGET_FILE:gdbench>")

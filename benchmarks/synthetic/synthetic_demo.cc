@@ -1,0 +1,229 @@
+#include "benchmarks/synthetic/synthetic_demo.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "assets/error.h"
+#include "benchmarks/synthetic/synthetic_hand.h"
+
+namespace gd::benchmarks::synthetic {
+namespace {
+
+constexpr int kHandLabel = 100;  // object pieces take 1 + their part's index
+const Eigen::Vector3d kSkin{0.87, 0.68, 0.56};
+const Eigen::Vector3d kPartColours[] = {{0.35, 0.55, 0.85}, {0.9, 0.55, 0.2}, {0.4, 0.75, 0.4}};
+
+// std::mt19937_64's sequence is fixed by the standard; its distributions are
+// not, so draws are made here for the same demo on every platform.
+class Draws {
+ public:
+  explicit Draws(uint64_t seed) : engine_(seed) {}
+  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
+  double Normal() {
+    const double u = 1 - Uniform(), v = Uniform();
+    return std::sqrt(-2 * std::log(u)) * std::cos(2 * M_PI * v);
+  }
+
+ private:
+  std::mt19937_64 engine_;
+};
+
+// OpenCV camera at `eye` looking at `target`, image up along +z.
+Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
+  const Eigen::Vector3d forward = (target - eye).normalized();
+  Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ());
+  if (right.norm() < 1e-6) right = Eigen::Vector3d::UnitX();
+  right.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() << right, forward.cross(right), forward;
+  X.translation() = eye;
+  return X;
+}
+
+render::RaycastImage RenderFrame(const MiniObject& object, const SyntheticHand& hand,
+                                 const TrajectoryFrame& frame,
+                                 const assets::CameraIntrinsics& camera,
+                                 const Eigen::Isometry3d& X_OC) {
+  std::vector<render::RaycastSurface> surfaces;
+  for (size_t i = 0; i < object.pieces.size(); ++i) {
+    render::RaycastSurface surface;
+    surface.mesh_W = object.pieces[i];
+    surface.mesh_W.vertices = frame.X_OM * object.pieces[i].vertices;
+    const auto part = std::find(object.parts.begin(), object.parts.end(), object.piece_labels[i]);
+    const int index = static_cast<int>(part - object.parts.begin());
+    surface.rgb = kPartColours[index % std::size(kPartColours)];
+    surface.label = 1 + index;
+    surfaces.push_back(std::move(surface));
+  }
+  for (const Capsule& capsule : hand.Pose(frame.X_OW, frame.q).capsules) {
+    render::RaycastSurface surface;
+    surface.mesh_W = assets::CapsuleMesh(capsule.p_start, capsule.p_end, capsule.radius, 12);
+    surface.rgb = kSkin;
+    surface.label = kHandLabel;
+    surfaces.push_back(std::move(surface));
+  }
+  return render::RaycastScene(std::move(surfaces)).Render(camera, X_OC);
+}
+
+}  // namespace
+
+std::vector<std::string> CorruptionProfileNames() {
+  return {"clean", "scale-drift", "noisy", "depth-affine", "single-frame", "hallucinating"};
+}
+
+SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
+                                const SyntheticDemoOptions& options) {
+  const CorruptionProfile& corruption = options.corruption;
+  const std::vector<std::string> names = CorruptionProfileNames();
+  if (std::find(names.begin(), names.end(), corruption.name) == names.end()) {
+    throw InputError(fmt::format("unknown corruption profile '{}' (known: {})", corruption.name,
+                                 fmt::join(names, ", ")));
+  }
+  if (!(corruption.strength >= 0)) {
+    throw InputError(
+        fmt::format("corruption strength: expected >= 0, found {}", corruption.strength));
+  }
+  Draws draws(options.seed * 0x9E3779B97F4A7C15ull + 0x5eed);
+  SyntheticDemo demo;
+  SyntheticDemoTruth& truth = demo.truth;
+
+  truth.grasped_part = task.part;
+  if (corruption.name == "hallucinating" && draws.Uniform() < corruption.strength) {
+    std::vector<std::string> others;
+    for (const std::string& part : object.parts)
+      if (part != task.part) others.push_back(part);
+    if (!others.empty()) {
+      truth.grasped_part = others[static_cast<size_t>(draws.Uniform() * others.size())];
+      truth.hallucinated = true;
+    }
+  }
+  const SyntheticHand hand;
+  GraspOptions grasp_options;
+  grasp_options.seed = options.seed;
+  const SyntheticGrasp grasp = SynthesizeGrasp(
+      hand, {object.pieces, object.piece_labels, task.task, truth.grasped_part}, grasp_options);
+  truth.grasp_type = grasp.type;
+  truth.grasp_status = grasp.reason.empty()
+                           ? std::string(ToString(grasp.status))
+                           : fmt::format("{}: {}", ToString(grasp.status), grasp.reason);
+  TrajectoryOptions trajectory_options;
+  trajectory_options.num_frames = options.num_frames;
+  trajectory_options.grasp_frame = options.grasp_frame;
+  trajectory_options.lift_height = options.lift_height;
+  const SyntheticTrajectory trajectory = MakeTrajectory(hand, grasp, trajectory_options);
+
+  Eigen::AlignedBox3d box;
+  for (const assets::TriangleMesh& piece : object.pieces) box.extend(piece.Bounds());
+  truth.X_OC = LookAt(
+      box.center() + options.camera_distance * options.view_direction_O.normalized(), box.center());
+  const Eigen::Isometry3d X_CO_rest = truth.X_OC.inverse();
+
+  assets::DemoBundle& bundle = demo.bundle;
+  bundle.instruction = task.instruction;
+  bundle.task = task.task;
+  bundle.object = object.code;
+  bundle.part = task.part;
+  bundle.generator = "synthetic";
+  bundle.prompt = fmt::format("synthetic demonstration (no video model): {}", task.instruction);
+  bundle.camera = {options.width, options.height,      options.focal,
+                   options.focal, options.width / 2.0, options.height / 2.0};
+  bundle.frame_count = static_cast<int>(trajectory.frames.size());
+  bundle.grasp_frame = trajectory.grasp_frame;
+  bundle.depth_units = "millimetres";
+  bundle.has_rgb = bundle.has_depth = bundle.has_hand_mask = bundle.has_object_mask =
+      options.render;
+  bundle.notes = fmt::format("synthetic, corruption {} (strength {:g}), seed {}", corruption.name,
+                             corruption.strength, options.seed);
+  for (const TrajectoryFrame& f : trajectory.frames) {
+    assets::DemoFrame frame;
+    frame.X_CW = X_CO_rest * f.X_OW;
+    for (int k = 0; k < kNumKeypoints; ++k) frame.keypoints_C[k] = X_CO_rest * f.keypoints_O[k];
+    frame.X_CO = X_CO_rest * f.X_OM;
+    bundle.frames.push_back(frame);
+    if (options.render)
+      demo.images.push_back(RenderFrame(object, hand, f, bundle.camera, truth.X_OC));
+  }
+
+  truth.hand_scale.assign(bundle.frames.size(), 1.0);
+  const double strength = corruption.strength;
+  if (corruption.name == "scale-drift") {
+    const double last = std::max(1, bundle.frame_count - 1);
+    for (int t = 0; t < bundle.frame_count; ++t) {
+      const double s = 1 + strength * (0.5 + 0.5 * t / last);
+      truth.hand_scale[t] = s;
+      assets::DemoFrame& frame = bundle.frames[t];
+      for (Eigen::Vector3d& p : frame.keypoints_C) p *= s;
+      frame.X_CW.translation() *= s;
+    }
+  } else if (corruption.name == "noisy") {
+    for (assets::DemoFrame& frame : bundle.frames) {
+      for (Eigen::Vector3d& p : frame.keypoints_C)
+        for (int k = 0; k < 3; ++k) p[k] += 0.005 * strength * draws.Normal();
+      Eigen::Vector3d axis(draws.Normal(), draws.Normal(), draws.Normal());
+      const double angle = 3 * M_PI / 180 * strength * draws.Normal();
+      if (axis.norm() > 1e-12) {
+        frame.X_CW.linear() =
+            (frame.X_CW.linear() * Eigen::AngleAxisd(angle, axis.normalized())).eval();
+      }
+      frame.X_CW.translation() = frame.keypoints_C[0];
+    }
+  } else if (corruption.name == "depth-affine") {
+    truth.depth_scale = 1 + 0.5 * strength * (2 * draws.Uniform() - 1);
+    truth.depth_shift = 0.1 * strength * (2 * draws.Uniform() - 1);
+    for (render::RaycastImage& image : demo.images) {
+      for (float& d : image.depth) {
+        if (d > 0) d = static_cast<float>(std::max(0.0, truth.depth_scale * d + truth.depth_shift));
+      }
+    }
+  } else if (corruption.name == "single-frame") {
+    const int g = bundle.grasp_frame;
+    bundle.frames = {bundle.frames[g]};
+    if (!demo.images.empty()) demo.images = {demo.images[g]};
+    truth.hand_scale = {1.0};
+    bundle.frame_count = 1;
+    bundle.grasp_frame = 0;
+  }
+  return demo;
+}
+
+void WriteSyntheticDemo(const std::filesystem::path& dir, const SyntheticDemo& demo) {
+  assets::WriteDemoBundle(dir, demo.bundle);
+  for (size_t t = 0; t < demo.images.size(); ++t) {
+    const int frame = static_cast<int>(t);
+    const render::RaycastImage& image = demo.images[t];
+    render::WriteRgbPng(assets::DemoImagePath(dir, assets::DemoImage::kRgb, frame), image);
+    render::WriteDepthPng(assets::DemoImagePath(dir, assets::DemoImage::kDepth, frame), image);
+    render::WriteMaskPng(assets::DemoImagePath(dir, assets::DemoImage::kHandMask, frame), image,
+                         {kHandLabel});
+    std::vector<int> object_labels;
+    for (int label = 1; label < kHandLabel; ++label) object_labels.push_back(label);
+    render::WriteMaskPng(assets::DemoImagePath(dir, assets::DemoImage::kObjectMask, frame), image,
+                         object_labels);
+  }
+  const SyntheticDemoTruth& truth = demo.truth;
+  nlohmann::ordered_json doc;
+  doc["schema"] = 1;
+  doc["note"] = "what the synthetic generator knows; not part of the bundle, never read by it";
+  doc["grasped_part"] = truth.grasped_part;
+  doc["hallucinated"] = truth.hallucinated;
+  doc["grasp_type"] = ToString(truth.grasp_type);
+  doc["grasp_status"] = truth.grasp_status;
+  doc["hand_scale"] = truth.hand_scale;
+  doc["depth_scale"] = truth.depth_scale;
+  doc["depth_shift_m"] = truth.depth_shift;
+  std::vector<double> X;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) X.push_back(truth.X_OC.matrix()(r, c));
+  doc["X_OC"] = X;
+  const std::filesystem::path path = dir / "synthetic_truth.json";
+  std::ofstream out(path);
+  out << doc.dump(2) << "\n";
+  if (!out) throw InputError(fmt::format("{}: cannot write", path.string()));
+}
+
+}  // namespace gd::benchmarks::synthetic

@@ -1,0 +1,86 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "assets/demo_bundle.h"
+#include "benchmarks/mini/mini_suite.h"
+#include "benchmarks/synthetic/synthetic_grasp.h"
+#include "render/raycast.h"
+
+namespace gd::benchmarks::synthetic {
+
+// What generated and estimated demonstrations get wrong, applied to a clean
+// synthetic one. `strength` scales each (0: no effect):
+//  - "clean": nothing.
+//  - "scale-drift": the hand's camera-frame positions (keypoints, wrist) are
+//    multiplied by s(t) = 1 + strength · (0.5 + 0.5 · t / (T − 1)): the hand
+//    projects to the same pixels but sits at the wrong depth and size, more
+//    so as the video goes on, as generated videos lack metric scale.
+//  - "noisy": per frame, keypoints jitter by N(0, (5 mm · strength)²) per axis
+//    and the wrist turns by N(0, (3° · strength)²) about a random axis; the
+//    wrist keypoint stays X_CW's origin.
+//  - "depth-affine": depth d becomes a · d + b, a = 1 + 0.5 · strength · u,
+//    b = 0.1 m · strength · v, u, v uniform in [−1, 1]: monocular depth's
+//    unknown scale and shift.
+//  - "single-frame": only the grasp frame is kept (an image, not a video).
+//  - "hallucinating": with probability strength the hand grasps another part
+//    of the object than the task's, while demo.json still names the task's.
+// Draws come from the demo's seed, so a (profile, strength, seed) is one demo.
+struct CorruptionProfile {
+  std::string name = "clean";
+  double strength = 1.0;
+};
+std::vector<std::string> CorruptionProfileNames();
+
+struct SyntheticDemoOptions {
+  uint64_t seed = 0;
+  int num_frames = 24;
+  int grasp_frame = 16;
+  double lift_height = 0.05;  // m, after the grasp
+  // The camera: OpenCV convention, looking at the object's bounding-box
+  // centre from `camera_distance` along `view_direction_O` (from the object
+  // toward the camera, object frame), image up along +z_O.
+  int width = 320, height = 240;
+  double focal = 320;  // px, fx = fy; principal point at the image centre
+  double camera_distance = 0.6;
+  Eigen::Vector3d view_direction_O{1.0, -1.2, 0.9};
+  bool render = true;  // RGB, depth and masks; off: poses and keypoints only
+  CorruptionProfile corruption;
+};
+
+// What the generator knows and a real demonstration would not tell: for
+// tests and for scoring verification, written beside the bundle as
+// synthetic_truth.json, never read by the pipeline.
+struct SyntheticDemoTruth {
+  std::string grasped_part;  // the part the hand holds (≠ bundle.part when hallucinating)
+  bool hallucinated = false;
+  GraspType grasp_type = GraspType::kMediumWrap;
+  std::string grasp_status;                 // ToString(GraspStatus), with the reason when not ok
+  std::vector<double> hand_scale;           // per bundle frame, s(t) of scale-drift (1 otherwise)
+  double depth_scale = 1, depth_shift = 0;  // depth-affine's a and b (m)
+  Eigen::Isometry3d X_OC = Eigen::Isometry3d::Identity();  // the camera in the object's rest frame
+};
+
+struct SyntheticDemo {
+  assets::DemoBundle bundle;
+  SyntheticDemoTruth truth;
+  std::vector<render::RaycastImage> images;  // one per bundle frame when rendering
+};
+
+// A synthetic demonstration of `task` on `object` (the mini suite's): the
+// synthetic hand's functional grasp of the task part (synthetic_grasp.h),
+// approached, held and lifted, seen by a fixed camera, then corrupted.
+// Deterministic. Throws gd::InputError for an unknown profile or a task
+// part the object lacks.
+SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
+                                const SyntheticDemoOptions& options = {});
+
+// The bundle (WriteDemoBundle), its images as PNGs (16-bit millimetre
+// depth; masks: hand and object) and synthetic_truth.json.
+void WriteSyntheticDemo(const std::filesystem::path& dir, const SyntheticDemo& demo);
+
+}  // namespace gd::benchmarks::synthetic
