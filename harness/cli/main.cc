@@ -17,6 +17,7 @@
 #include "assets/part_regions.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
+#include "harness/demo_generation.h"
 #include "harness/inspect.h"
 #include "harness/runner.h"
 #include "harness/suite.h"
@@ -144,6 +145,41 @@ int ImportDemoBundle(const gd::assets::DemoImportRequest& request, const fs::pat
   if (result.frames) gd::assets::WriteDemoRgb(*result.frames, out);
   for (const std::string& note : result.notes) std::cerr << "gdbench: note: " << note << "\n";
   return CheckDemo(out);
+}
+
+// `demo generate`: the providers' closed loop; the accepted bundle is copied to `out`.
+int GenerateDemoBundle(const fs::path& spec_path, gd::harness::DemoGenerationRequest request,
+                       const fs::path& cache, const fs::path& out) {
+  for (const gd::benchmarks::MiniObject& object : gd::benchmarks::BuildMiniObjects()) {
+    for (const gd::benchmarks::MiniTask& task : object.tasks) {
+      if (object.code != request.object || task.task != request.task) continue;
+      if (request.part.empty()) request.part = task.part;
+      if (request.instruction.empty()) request.instruction = task.instruction;
+    }
+  }
+  if (request.part.empty()) {
+    throw gd::InputError(
+        fmt::format("demo generate: --part is needed: '{}' / '{}' is not a mini suite task",
+                    request.object, request.task));
+  }
+  const gd::harness::VerifiedResult result =
+      gd::harness::GenerateDemo(gd::harness::ReadDemoGenerationSpec(spec_path), request, cache);
+  for (const gd::harness::VerificationTry& t : result.tries) {
+    std::cerr << fmt::format("gdbench: try {}: {}{}: {}\n", t.attempt,
+                             gd::harness::ToString(t.generation.status),
+                             t.generation.cached ? " (cached)" : "",
+                             t.generation.ok() ? t.verdict.reason : t.generation.reason);
+  }
+  if (!result.accepted()) {
+    std::cerr << fmt::format("gdbench: no accepted demonstration: {}\n", result.reason);
+    return kExitFailedRun;
+  }
+  fs::remove_all(out);
+  fs::create_directories(out.parent_path().empty() ? fs::path(".") : out.parent_path());
+  fs::copy(result.out(), out, fs::copy_options::recursive);
+  std::cout << fmt::format("{}: accepted after {} tr{}\n", out.string(), result.tries.size(),
+                           result.tries.size() == 1 ? "y" : "ies");
+  return 0;
 }
 
 int CheckDemo(const fs::path& dir) {
@@ -369,6 +405,27 @@ int main(int argc, char** argv) {
       ->required();
   demo_import->add_option("--out", import_out, "The bundle's folder")->required();
 
+  CLI::App* demo_generate = demo->add_subcommand(
+      "generate",
+      "Fresh demonstrations through configured providers: generate, verify, regenerate until "
+      "accepted (at most max_tries), cached by request");
+  std::string generate_spec, generate_cache = "out/provider-cache", generate_out;
+  gd::harness::DemoGenerationRequest generate_request;
+  demo_generate
+      ->add_option("PROVIDERS", generate_spec,
+                   "YAML: generator, verifier (optional), max_tries, key_frames (README)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  demo_generate->add_option("--object", generate_request.object, "The object code")->required();
+  demo_generate->add_option("--task", generate_request.task, "The task")->required();
+  demo_generate->add_option("--part", generate_request.part,
+                            "The task part (default: the mini suite's)");
+  demo_generate->add_option("--instruction", generate_request.instruction,
+                            "The instruction (default: the mini suite's)");
+  demo_generate->add_option("--cache", generate_cache, "The providers' cache folder")
+      ->capture_default_str();
+  demo_generate->add_option("--out", generate_out, "Where the accepted bundle goes")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -437,6 +494,8 @@ int main(int argc, char** argv) {
       synth.render = !synth_no_render;
       return SynthesizeDemos(synth_object, synth_task, synth, synth_out);
     }
+    if (demo_generate->parsed())
+      return GenerateDemoBundle(generate_spec, generate_request, generate_cache, generate_out);
     if (demo_import->parsed()) {
       if (!import_depth.empty()) import.depth = import_depth;
       if (!import_frames.empty()) import.frames_dir = import_frames;

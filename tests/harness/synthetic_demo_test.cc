@@ -257,4 +257,37 @@ TEST(SyntheticDemoTest, VerificationRegeneratesHallucinatedDemosAndStopsAfterNTr
   EXPECT_NE(twice.reason.find("off the task part"), std::string::npos) << twice.reason;
 }
 
+// `gdbench demo generate` end to end: providers from YAML (the synth.sh
+// generator on the hallucinating profile, a verifier script), the loop, the
+// accepted bundle copied out; a second run is served from the cache.
+TEST(SyntheticDemoTest, DemoGenerateRunsTheConfiguredProviders) {
+  gd::testing::ScratchDir dir("demo_generate");
+  const fs::path providers = fs::path(GD_SOURCE_DIR) / "tests/harness/providers";
+  gd::testing::WriteFile(dir.path() / "providers.yaml",
+                         fmt::format(R"(generator:
+  command: [/bin/sh, "{0}/synth.sh", "{1}", "{{request}}", "{{out}}"]
+  env: {{PROFILE: hallucinating, STRENGTH: "0.6", FIRST_SEED: "5"}}
+  retries: 0
+verifier:
+  command: [/bin/sh, "{0}/verify_truth.sh", "{{request}}", "{{out}}"]
+max_tries: 4
+)",
+                                     providers.string(), GD_GDBENCH));
+  const std::string command = fmt::format(
+      "'{}' demo generate '{}' --object mini-mug --task drink --cache '{}' --out '{}' "
+      "2> '{}'",
+      GD_GDBENCH, (dir.path() / "providers.yaml").string(), (dir.path() / "cache").string(),
+      (dir.path() / "demo").string(), (dir.path() / "stderr.txt").string());
+  ASSERT_EQ(std::system(command.c_str()), 0) << gd::testing::ReadFile(dir.path() / "stderr.txt");
+  const std::string log = gd::testing::ReadFile(dir.path() / "stderr.txt");
+  // Seeds 5 and 6 hallucinate (the test above), so the third try is accepted.
+  EXPECT_NE(log.find("try 1: ok: the hand holds another part"), std::string::npos) << log;
+  EXPECT_NE(log.find("try 2: ok: the hand holds the task part"), std::string::npos) << log;
+  EXPECT_TRUE(gd::assets::CheckDemoBundle(dir.path() / "demo").ok());
+  EXPECT_EQ(gd::assets::ReadDemoBundle(dir.path() / "demo").part, "handle");
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  EXPECT_NE(gd::testing::ReadFile(dir.path() / "stderr.txt").find("try 2: ok (cached)"),
+            std::string::npos);
+}
+
 }  // namespace
