@@ -23,8 +23,20 @@ namespace gd::harness {
 // "attempt"}; its output must pass CheckDemoBundle (else it is invalid and
 // retried). The verifier's request: {"bundle": path, "key_frames": [frame
 // indices, uniform over the bundle], "task", "part", "instruction"}.
+//
+// With `hands` (a hand estimator) the steps are the neural models' own: the
+// generator writes the video as `{out}/frames/*.png` plus
+// `{out}/generation.json` ({"generator": name, "prompt": text, "grasp_frame":
+// N}); `depth` (optional) and `hands` get {"frames": path} and write
+// `{out}/depths.npz` (Video-Depth-Anything's, in `depth_units`) and HaMeR's
+// per-frame `{out}/00000.npz`, ...; the three are imported into a bundle
+// (assets/demo_import.h) beside the generator's output, which is what the
+// verifier sees and the loop returns.
 struct DemoGenerationSpec {
   ProviderSpec generator;
+  std::optional<ProviderSpec> depth;
+  std::optional<ProviderSpec> hands;
+  std::string depth_units = "relative-disparity";
   std::optional<ProviderSpec> verifier;
   int max_tries = 3;
   int key_frames = 4;
