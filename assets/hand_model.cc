@@ -824,6 +824,13 @@ fs::path SidecarPath(const fs::path& path) {
 
 }  // namespace
 
+std::vector<double> HandModel::OpenJoints() const {
+  std::vector<double> q;
+  for (const HandJoint& joint : joints)
+    q.push_back(joint.limited ? std::clamp(0.0, joint.lower, joint.upper) : 0.0);
+  return q;
+}
+
 int HandModel::JointIndex(const std::string& joint) const {
   for (size_t i = 0; i < joints.size(); ++i)
     if (joints[i].name == joint) return static_cast<int>(i);
@@ -839,9 +846,7 @@ double HandModel::TotalMass() const {
 
 std::vector<double> HandModel::JointsFromNamed(
     const std::vector<std::pair<std::string, double>>& named, const std::string& dataset) const {
-  std::vector<double> q(joints.size());
-  for (size_t i = 0; i < joints.size(); ++i)
-    q[i] = joints[i].limited ? std::clamp(0.0, joints[i].lower, joints[i].upper) : 0.0;
+  std::vector<double> q = OpenJoints();
   const auto aliases = joint_aliases.find(dataset);
   for (const auto& [key, value] : named) {
     int index = JointIndex(key);

@@ -76,7 +76,9 @@ struct HandModel {
   std::vector<std::string> notes;
 
   int JointIndex(const std::string& name) const;  // -1 when absent
-  double TotalMass() const;                       // kg, from the compiled hand
+  // The open hand: every joint at the end of its range nearest 0.
+  std::vector<double> OpenJoints() const;
+  double TotalMass() const;  // kg, from the compiled hand
 
   // Joint angles in model order from a dataset's name -> value pairs, through
   // `joint_aliases[dataset]` and exact names. Joints the record does not name

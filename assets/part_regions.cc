@@ -10,6 +10,7 @@
 
 #include "assets/error.h"
 #include "assets/io.h"
+#include "assets/yaml_input.h"
 
 namespace gd::assets {
 namespace {
@@ -52,30 +53,15 @@ class RegionsParser {
   }
 
  private:
+  // The shared YAML messages (yaml_input.h), bound to this file.
   [[noreturn]] void Fail(const YAML::Node& node, const std::string& path,
                          const std::string& message) const {
-    const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-    const std::string where = path.empty() ? "" : fmt::format("key '{}': ", path);
-    throw InputError(line > 0 ? fmt::format("{}: line {}: {}{}", source_, line, where, message)
-                              : fmt::format("{}: {}{}", source_, where, message));
+    FailAtKey(source_, node, path, message);
   }
-
-  static std::string Dump(const YAML::Node& node) {
-    YAML::Emitter out;
-    out << YAML::Flow << node;
-    return out.c_str();
-  }
-
+  static std::string Dump(const YAML::Node& node) { return YamlText(node); }
   void CheckKeys(const YAML::Node& map, const std::string& path,
                  const std::set<std::string>& known) const {
-    if (!map.IsMap()) Fail(map, path, fmt::format("expected a mapping, found '{}'", Dump(map)));
-    for (const auto& entry : map) {
-      const std::string key = entry.first.as<std::string>();
-      if (!known.count(key)) {
-        Fail(entry.first, path.empty() ? key : path + "." + key,
-             fmt::format("unknown key (known: {})", fmt::join(known, ", ")));
-      }
-    }
+    CheckYamlKeys(map, known, source_, path);
   }
 
   std::string Scalar(const YAML::Node& node, const std::string& path, const char* expected) const {
@@ -256,14 +242,7 @@ std::vector<std::string> PartRegions::PartNames() const {
 }
 
 PartRegions ParsePartRegions(const std::string& yaml, const std::string& source) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        fmt::format("{}: line {}: malformed YAML: {}", source, e.mark.line + 1, e.msg));
-  }
-  return RegionsParser(source).Parse(root);
+  return RegionsParser(source).Parse(LoadYaml(yaml, source));
 }
 
 PartRegions ReadPartRegions(const std::filesystem::path& path) {

@@ -3,34 +3,22 @@
 #include <fmt/format.h>
 
 #include <fstream>
-#include <set>
 
 #include "assets/demo_bundle.h"
 #include "assets/demo_import.h"
 #include "assets/error.h"
 #include "assets/io.h"
+#include "assets/yaml_input.h"
 
 namespace gd::harness {
 
 DemoGenerationSpec ReadDemoGenerationSpec(const std::filesystem::path& path) {
   const std::string source = path.string();
-  YAML::Node root;
-  try {
-    root = YAML::Load(assets::ReadFileBytes(path));
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        fmt::format("{}: line {}: malformed YAML: {}", source, e.mark.line + 1, e.msg));
-  }
+  const YAML::Node root = assets::LoadYaml(assets::ReadFileBytes(path), source);
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping at the top", source));
-  for (const auto& entry : root) {
-    const std::string key = entry.first.as<std::string>();
-    static const std::set<std::string> kKeys = {
-        "generator", "depth", "hands", "depth_units", "verifier", "max_tries", "key_frames"};
-    if (!kKeys.count(key)) {
-      throw InputError(fmt::format("{}: line {}: key '{}': unknown key (known: {})", source,
-                                   entry.first.Mark().line + 1, key, fmt::join(kKeys, ", ")));
-    }
-  }
+  assets::CheckYamlKeys(
+      root, {"generator", "depth", "hands", "depth_units", "verifier", "max_tries", "key_frames"},
+      source, "");
   if (!root["generator"]) throw InputError(fmt::format("{}: key 'generator': missing", source));
   DemoGenerationSpec spec;
   spec.generator = ParseProviderSpec(root["generator"], source, "generator");
@@ -38,11 +26,12 @@ DemoGenerationSpec ReadDemoGenerationSpec(const std::filesystem::path& path) {
   if (root["depth"]) spec.depth = ParseProviderSpec(root["depth"], source, "depth");
   if (root["hands"]) spec.hands = ParseProviderSpec(root["hands"], source, "hands");
   if (root["depth_units"]) {
-    spec.depth_units = root["depth_units"].as<std::string>();
+    spec.depth_units = assets::YamlAs<std::string>(root["depth_units"], source, "depth_units",
+                                                   "relative-disparity or metres");
     if (spec.depth_units != "relative-disparity" && spec.depth_units != "metres") {
-      throw InputError(fmt::format(
-          "{}: line {}: key 'depth_units': expected relative-disparity or metres, found '{}'",
-          source, root["depth_units"].Mark().line + 1, spec.depth_units));
+      assets::FailAtKey(
+          source, root["depth_units"], "depth_units",
+          fmt::format("expected relative-disparity or metres, found '{}'", spec.depth_units));
     }
   }
   if (spec.depth && !spec.hands) {
@@ -51,14 +40,10 @@ DemoGenerationSpec ReadDemoGenerationSpec(const std::filesystem::path& path) {
   }
   auto positive = [&](const char* key, int& field) {
     if (!root[key]) return;
-    try {
-      field = root[key].as<int>();
-    } catch (const YAML::Exception&) {
-      field = 0;
-    }
+    field = assets::YamlAs<int>(root[key], source, key, "an integer >= 1");
     if (field < 1) {
-      throw InputError(fmt::format("{}: line {}: key '{}': expected an integer >= 1, found '{}'",
-                                   source, root[key].Mark().line + 1, key, YAML::Dump(root[key])));
+      assets::FailAtKey(source, root[key], key,
+                        fmt::format("expected an integer >= 1, found '{}'", field));
     }
   };
   positive("max_tries", spec.max_tries);

@@ -34,13 +34,6 @@ bool IsJaw(const assets::HandModel& hand) {
   return true;
 }
 
-std::vector<double> OpenConfiguration(const assets::HandModel& hand) {
-  std::vector<double> q;
-  for (const assets::HandJoint& joint : hand.joints)
-    q.push_back(joint.limited ? std::clamp(0.0, joint.lower, joint.upper) : 0.0);
-  return q;
-}
-
 // The task part's points and principal axes (columns of `axes`, longest spread first).
 struct PartShape {
   Eigen::Matrix3Xd points;
@@ -658,7 +651,7 @@ HeuristicGraspResult PlanHeuristicGrasp(const assets::HandModel& hand, const Gra
   SearchScene search(hand, target, options.table);
   const mjModel* m = search.model();
   const assets::SceneLayout& layout = search.scene().layout;
-  const std::vector<double> q_open = OpenConfiguration(hand);
+  const std::vector<double> q_open = hand.OpenJoints();
   const std::vector<double> q_open_coupled = search.Coupled(q_open);
   const ClosingPlan closing = FindClosingJoints(search, hand, q_open, jaw);
   const Isometry3d X_GR = hand.X_RG.inverse();
@@ -876,7 +869,7 @@ std::vector<double> CloseHandAt(const assets::HandModel& hand, const GraspTarget
                                  target.pieces_O.size(), target.part));
   }
   SearchScene search(hand, target, /*table=*/false);
-  const std::vector<double> q_open = OpenConfiguration(hand);
+  const std::vector<double> q_open = hand.OpenJoints();
   const ClosingPlan closing = FindClosingJoints(search, hand, q_open, IsJaw(hand));
   return Close(search, hand, X_OR, q_open, closing, MeasurePart(target).centroid, options);
 }

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "assets/error.h"
+#include "assets/yaml_input.h"
 #include "harness/suite.h"
 
 extern char** environ;
@@ -30,23 +31,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr size_t kStderrTailBytes = 2048;
-
-[[noreturn]] void Fail(const std::string& source, const YAML::Node& node, const std::string& key,
-                       const std::string& message) {
-  const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-  throw InputError(line > 0 ? fmt::format("{}: line {}: key '{}': {}", source, line, key, message)
-                            : fmt::format("{}: key '{}': {}", source, key, message));
-}
-
-template <typename T>
-T As(const YAML::Node& node, const std::string& source, const std::string& key,
-     const char* expected) {
-  try {
-    return node.as<T>();
-  } catch (const YAML::Exception&) {
-    Fail(source, node, key, fmt::format("expected {}, found '{}'", expected, YAML::Dump(node)));
-  }
-}
 
 void CheckSpec(const ProviderSpec& spec) {
   const std::string who = spec.name.empty() ? "provider" : fmt::format("provider '{}'", spec.name);
@@ -306,45 +290,43 @@ const char* ToString(VerificationOutcome outcome) {
 ProviderSpec ParseProviderSpec(const YAML::Node& node, const std::string& source,
                                const std::string& key) {
   if (!node) throw InputError(fmt::format("{}: key '{}': expected a provider", source, key));
-  if (!node.IsMap()) Fail(source, node, key, "expected a mapping with a command");
-  const std::set<std::string> known = {"command", "timeout_s", "retries", "env", "cache"};
-  for (const auto& entry : node) {
-    const std::string name = entry.first.as<std::string>();
-    if (!known.count(name))
-      Fail(source, entry.first, key + "." + name,
-           "unknown key (known: cache, command, env, retries, timeout_s)");
-  }
+  if (!node.IsMap()) assets::FailAtKey(source, node, key, "expected a mapping with a command");
+  assets::CheckYamlKeys(node, {"command", "timeout_s", "retries", "env", "cache"}, source, key);
   ProviderSpec spec;
   spec.name = key;
   const YAML::Node command = node["command"];
   const std::string command_key = key + ".command";
-  if (!command) Fail(source, node, command_key, "expected a command (an argv list or a string)");
+  if (!command)
+    assets::FailAtKey(source, node, command_key, "expected a command (an argv list or a string)");
   if (command.IsSequence()) {
-    spec.command = As<std::vector<std::string>>(command, source, command_key, "a list of strings");
+    spec.command =
+        assets::YamlAs<std::vector<std::string>>(command, source, command_key, "a list of strings");
   } else if (command.IsScalar()) {
     spec.shell = true;
     spec.command = {command.as<std::string>()};
   } else {
-    Fail(source, command, command_key, "expected an argv list or a shell string");
+    assets::FailAtKey(source, command, command_key, "expected an argv list or a shell string");
   }
   if (spec.command.empty() || spec.command[0].empty())
-    Fail(source, command, command_key, "the command is empty");
+    assets::FailAtKey(source, command, command_key, "the command is empty");
   if (node["timeout_s"]) {
-    spec.timeout_s = As<double>(node["timeout_s"], source, key + ".timeout_s", "seconds");
+    spec.timeout_s =
+        assets::YamlAs<double>(node["timeout_s"], source, key + ".timeout_s", "seconds");
     if (!(spec.timeout_s > 0))
-      Fail(source, node["timeout_s"], key + ".timeout_s",
-           fmt::format("expected more than 0 s, found {}", spec.timeout_s));
+      assets::FailAtKey(source, node["timeout_s"], key + ".timeout_s",
+                        fmt::format("expected more than 0 s, found {}", spec.timeout_s));
   }
   if (node["retries"]) {
-    spec.retries = As<int>(node["retries"], source, key + ".retries", "an integer");
+    spec.retries = assets::YamlAs<int>(node["retries"], source, key + ".retries", "an integer");
     if (spec.retries < 0)
-      Fail(source, node["retries"], key + ".retries",
-           fmt::format("expected 0 or more, found {}", spec.retries));
+      assets::FailAtKey(source, node["retries"], key + ".retries",
+                        fmt::format("expected 0 or more, found {}", spec.retries));
   }
   if (node["env"])
-    spec.env = As<std::map<std::string, std::string>>(node["env"], source, key + ".env",
-                                                      "a mapping of names to strings");
-  if (node["cache"]) spec.cache = As<bool>(node["cache"], source, key + ".cache", "true or false");
+    spec.env = assets::YamlAs<std::map<std::string, std::string>>(node["env"], source, key + ".env",
+                                                                  "a mapping of names to strings");
+  if (node["cache"])
+    spec.cache = assets::YamlAs<bool>(node["cache"], source, key + ".cache", "true or false");
   return spec;
 }
 

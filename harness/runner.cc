@@ -283,15 +283,14 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
     details["plan"] = {{"status", ToString(plan.status)}, {"reason", plan.reason}};
     // A free-form grasp counts as its nearest candidate (metrics/taskgrasp_protocol.h).
     const Eigen::Isometry3d X_OT = X_OR * hand.X_RG * assets::X_TG().inverse();
-    std::vector<std::pair<double, int>> matches;
-    for (const auto& [id, X_OC] : object.candidates_X_OT)
-      matches.emplace_back(metrics::TaskGraspPoseDistance(X_OT, X_OC, 0.05), id);
-    std::sort(matches.begin(), matches.end());
-    chosen = matches.front().second;
+    const metrics::TaskGraspProtocolOptions matching;
+    const std::vector<std::pair<int, double>> matches = metrics::NearestTaskGraspCandidates(
+        X_OT, object.candidates_X_OT, matching.rotation_length_scale);
+    chosen = matches.front().first;
     nlohmann::ordered_json top = nlohmann::ordered_json::array();
-    for (size_t k = 0; k < std::min<size_t>(3, matches.size()); ++k)
-      top.push_back({{"grasp_id", matches[k].second}, {"distance", matches[k].first}});
-    details["match_distance"] = matches.front().first;
+    for (size_t k = 0; k < std::min<size_t>(matching.top_matches, matches.size()); ++k)
+      top.push_back({{"grasp_id", matches[k].first}, {"distance", matches[k].second}});
+    details["match_distance"] = matches.front().second;
     details["top_matches"] = top;
   }
   const bool positive = sample->positives.count(chosen) > 0;
@@ -331,11 +330,7 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
   const SceneEntry kinematic = context.HandOnlyScene(trial.hand);
   assets::DataPtr& data = pool[kinematic.scene.get()];
   if (!data) data.reset(mj_makeData(kinematic.scene->model.get()));
-  std::vector<double> q_pose = q;
-  if (q_pose.empty())
-    for (const assets::HandJoint& joint : hand.joints)
-      q_pose.push_back(joint.limited ? std::clamp(0.0, joint.lower, joint.upper) : 0.0);
-  assets::SetHandState(*kinematic.scene, {X_OR, q_pose}, data.get());
+  assets::SetHandState(*kinematic.scene, {X_OR, q.empty() ? hand.OpenJoints() : q}, data.get());
   const metrics::CloudGraspResult cloud = metrics::EvaluateCloudGrasp(
       {}, *kinematic.scene, hand, data.get(), object.cloud->points, Eigen::Isometry3d::Identity());
   record.metrics["cloud_collision_points"] = cloud.n_colliding;

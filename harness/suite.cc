@@ -10,42 +10,16 @@
 
 #include "assets/error.h"
 #include "assets/io.h"
+#include "assets/yaml_input.h"
 
 namespace gd::harness {
 namespace {
 
 namespace fs = std::filesystem;
 
-[[noreturn]] void Fail(const std::string& source, const YAML::Node& node, const std::string& key,
-                       const std::string& message) {
-  const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-  throw InputError(line > 0 ? fmt::format("{}: line {}: key '{}': {}", source, line, key, message)
-                            : fmt::format("{}: key '{}': {}", source, key, message));
-}
-
-template <typename T>
-T As(const YAML::Node& node, const std::string& source, const std::string& key,
-     const char* expected) {
-  try {
-    return node.as<T>();
-  } catch (const YAML::Exception&) {
-    Fail(source, node, key, fmt::format("expected {}, found '{}'", expected, YAML::Dump(node)));
-  }
-}
-
-void CheckKeys(const YAML::Node& map, const std::set<std::string>& known, const std::string& source,
-               const std::string& where) {
-  if (!map.IsMap()) Fail(source, map, where, "expected a mapping");
-  for (const auto& entry : map) {
-    const std::string key = entry.first.as<std::string>();
-    if (!known.count(key)) {
-      std::string list;
-      for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      Fail(source, entry.first, where.empty() ? key : where + "." + key,
-           fmt::format("unknown key (known: {})", list));
-    }
-  }
-}
+using assets::CheckYamlKeys;
+using assets::FailAtKey;
+using assets::YamlAs;
 
 // Sets `path` (dotted, list items by index) in `root` to the YAML value `text`.
 void ApplyOverride(YAML::Node root, const std::string& assignment) {
@@ -111,32 +85,32 @@ metrics::SuccessProtocol ParseProtocol(const YAML::Node& node, const std::string
   try {
     if (node.IsScalar()) return metrics::SuccessProtocolPreset(node.as<std::string>());
   } catch (const InputError& e) {
-    Fail(source, node, where, e.what());
+    FailAtKey(source, node, where, e.what());
   }
-  if (!node.IsMap()) Fail(source, node, where, "expected a preset name or a mapping");
+  if (!node.IsMap()) FailAtKey(source, node, where, "expected a preset name or a mapping");
   metrics::SuccessProtocol protocol;
   try {
     protocol = metrics::SuccessProtocolPreset(
-        node["name"] ? As<std::string>(node["name"], source, where + ".name", "a name")
+        node["name"] ? YamlAs<std::string>(node["name"], source, where + ".name", "a name")
                      : std::string("dexgraspnet"));
   } catch (const InputError& e) {
-    Fail(source, node["name"], where + ".name", e.what());
+    FailAtKey(source, node["name"], where + ".name", e.what());
   }
   std::set<std::string> known;
   protocol.ForEachField([&](const char* name, auto&) { known.insert(name); });
-  CheckKeys(node, known, source, where);
+  CheckYamlKeys(node, known, source, where);
   protocol.ForEachField([&](const char* name, auto& field) {
     using T = std::decay_t<decltype(field)>;
     const std::string key = where + "." + name;
     if (std::string(name) == "name" || !node[name]) return;
     if constexpr (std::is_same_v<T, bool>)
-      field = As<bool>(node[name], source, key, "true or false");
+      field = YamlAs<bool>(node[name], source, key, "true or false");
     else if constexpr (std::is_same_v<T, int>)
-      field = As<int>(node[name], source, key, "an integer");
+      field = YamlAs<int>(node[name], source, key, "an integer");
     else if constexpr (std::is_same_v<T, double>)
-      field = As<double>(node[name], source, key, "a number");
+      field = YamlAs<double>(node[name], source, key, "a number");
     else
-      field = As<std::string>(node[name], source, key, "a string");
+      field = YamlAs<std::string>(node[name], source, key, "a string");
   });
   return protocol;
 }
@@ -161,68 +135,63 @@ std::string StableHash(const std::string& text) {
 
 Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::path& base_dir,
                  const std::vector<std::string>& overrides) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml);
-  } catch (const YAML::Exception& e) {
-    throw InputError(
-        fmt::format("{}: line {}: malformed YAML: {}", source, e.mark.line + 1, e.msg));
-  }
+  YAML::Node root = assets::LoadYaml(yaml, source);
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping at the top", source));
   for (const std::string& o : overrides) ApplyOverride(root, o);
-  CheckKeys(root, {"suite", "benchmarks", "hands", "methods", "seeds", "protocol"}, source, "");
+  CheckYamlKeys(root, {"suite", "benchmarks", "hands", "methods", "seeds", "protocol"}, source, "");
 
   Suite suite;
   suite.source = source;
-  suite.name = root["suite"] ? As<std::string>(root["suite"], source, "suite", "a name")
+  suite.name = root["suite"] ? YamlAs<std::string>(root["suite"], source, "suite", "a name")
                              : fs::path(source).stem().string();
-  if (root["seeds"]) suite.seeds = As<int>(root["seeds"], source, "seeds", "an integer");
-  if (suite.seeds < 1) Fail(source, root["seeds"], "seeds", "expected at least 1");
+  if (root["seeds"]) suite.seeds = YamlAs<int>(root["seeds"], source, "seeds", "an integer");
+  if (suite.seeds < 1) FailAtKey(source, root["seeds"], "seeds", "expected at least 1");
 
   if (!root["benchmarks"] || !root["benchmarks"].IsSequence() || root["benchmarks"].size() == 0) {
-    Fail(source, root, "benchmarks", "expected a list of benchmarks");
+    FailAtKey(source, root, "benchmarks", "expected a list of benchmarks");
   }
   for (size_t i = 0; i < root["benchmarks"].size(); ++i) {
     const YAML::Node b = root["benchmarks"][i];
     const std::string where = fmt::format("benchmarks.{}", i);
-    CheckKeys(b, {"name", "root", "split", "objects", "grasps_per_object", "hands", "protocol"},
-              source, where);
+    CheckYamlKeys(b, {"name", "root", "split", "objects", "grasps_per_object", "hands", "protocol"},
+                  source, where);
     BenchmarkSpec spec;
     const char* kNames = "dexgraspnet, mini, taskgrasp or mini-taskgrasp";
-    spec.name = As<std::string>(b["name"], source, where + ".name", kNames);
+    spec.name = YamlAs<std::string>(b["name"], source, where + ".name", kNames);
     if (spec.name != "dexgraspnet" && spec.name != "mini" && !spec.IsTaskGrasp()) {
-      Fail(source, b["name"], where + ".name",
-           fmt::format("expected {}, found '{}'", kNames, spec.name));
+      FailAtKey(source, b["name"], where + ".name",
+                fmt::format("expected {}, found '{}'", kNames, spec.name));
     }
     if (b["root"])
-      spec.root = Resolve(base_dir, As<std::string>(b["root"], source, where + ".root", "a path"));
+      spec.root =
+          Resolve(base_dir, YamlAs<std::string>(b["root"], source, where + ".root", "a path"));
     if ((spec.name == "dexgraspnet" || spec.name == "taskgrasp") && spec.root.empty())
-      Fail(source, b, where + ".root", fmt::format("a {} benchmark needs a root", spec.name));
-    spec.split = b["split"] ? As<std::string>(b["split"], source, where + ".split", "a name")
+      FailAtKey(source, b, where + ".root", fmt::format("a {} benchmark needs a root", spec.name));
+    spec.split = b["split"] ? YamlAs<std::string>(b["split"], source, where + ".split", "a name")
                  : spec.IsTaskGrasp() ? "t/0"
                                       : spec.name;
     if (spec.IsTaskGrasp() &&
         (spec.split.size() != 3 || std::string("toi").find(spec.split[0]) == std::string::npos ||
          spec.split[1] != '/' || spec.split[2] < '0' || spec.split[2] > '3')) {
-      Fail(source, b["split"], where + ".split",
-           fmt::format("expected a TaskGrasp fold t/0..3, o/0..3 or i/0..3, found '{}'",
-                       spec.split));
+      FailAtKey(source, b["split"], where + ".split",
+                fmt::format("expected a TaskGrasp fold t/0..3, o/0..3 or i/0..3, found '{}'",
+                            spec.split));
     }
     if (b["objects"])
-      spec.objects =
-          As<std::vector<std::string>>(b["objects"], source, where + ".objects", "a list of codes");
+      spec.objects = YamlAs<std::vector<std::string>>(b["objects"], source, where + ".objects",
+                                                      "a list of codes");
     if (b["grasps_per_object"])
       spec.grasps_per_object =
-          As<int>(b["grasps_per_object"], source, where + ".grasps_per_object", "an integer");
+          YamlAs<int>(b["grasps_per_object"], source, where + ".grasps_per_object", "an integer");
     if (b["hands"])
-      spec.hands = As<std::vector<std::string>>(b["hands"], source, where + ".hands",
-                                                "a list of hand names");
+      spec.hands = YamlAs<std::vector<std::string>>(b["hands"], source, where + ".hands",
+                                                    "a list of hand names");
     if (b["protocol"]) spec.protocol = ParseProtocol(b["protocol"], source, where + ".protocol");
     suite.benchmarks.push_back(spec);
   }
 
   if (!root["hands"] || !root["hands"].IsSequence() || root["hands"].size() == 0) {
-    Fail(source, root, "hands", "expected a list of hands");
+    FailAtKey(source, root, "hands", "expected a list of hands");
   }
   for (size_t i = 0; i < root["hands"].size(); ++i) {
     const YAML::Node h = root["hands"][i];
@@ -231,24 +200,26 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     if (h.IsScalar()) {
       spec.source = h.as<std::string>();
     } else {
-      CheckKeys(h, {"name", "source", "asset_root", "search_paths", "kp", "kv", "force_limit"},
-                source, where);
+      CheckYamlKeys(h, {"name", "source", "asset_root", "search_paths", "kp", "kv", "force_limit"},
+                    source, where);
       spec.source =
-          As<std::string>(h["source"], source, where + ".source", "a built-in hand or a file");
-      if (h["name"]) spec.name = As<std::string>(h["name"], source, where + ".name", "a name");
+          YamlAs<std::string>(h["source"], source, where + ".source", "a built-in hand or a file");
+      if (h["name"]) spec.name = YamlAs<std::string>(h["name"], source, where + ".name", "a name");
       if (h["asset_root"])
-        spec.load.asset_root = Resolve(
-            base_dir, As<std::string>(h["asset_root"], source, where + ".asset_root", "a path"));
+        spec.load.asset_root =
+            Resolve(base_dir,
+                    YamlAs<std::string>(h["asset_root"], source, where + ".asset_root", "a path"));
       if (h["search_paths"]) {
-        for (const std::string& p : As<std::vector<std::string>>(
+        for (const std::string& p : YamlAs<std::vector<std::string>>(
                  h["search_paths"], source, where + ".search_paths", "a list of paths")) {
           spec.load.search_paths.push_back(Resolve(base_dir, p));
         }
       }
-      if (h["kp"]) spec.kp = As<double>(h["kp"], source, where + ".kp", "a number");
-      if (h["kv"]) spec.kv = As<double>(h["kv"], source, where + ".kv", "a number");
+      if (h["kp"]) spec.kp = YamlAs<double>(h["kp"], source, where + ".kp", "a number");
+      if (h["kv"]) spec.kv = YamlAs<double>(h["kv"], source, where + ".kv", "a number");
       if (h["force_limit"])
-        spec.force_limit = As<double>(h["force_limit"], source, where + ".force_limit", "a number");
+        spec.force_limit =
+            YamlAs<double>(h["force_limit"], source, where + ".force_limit", "a number");
     }
     const bool builtin =
         !fs::path(spec.source).has_parent_path() && fs::path(spec.source).extension().empty();
@@ -260,7 +231,7 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
 
   const YAML::Node methods = root["methods"];
   if (!methods || !methods.IsSequence() || methods.size() == 0)
-    Fail(source, root, "methods", "expected a list of methods");
+    FailAtKey(source, root, "methods", "expected a list of methods");
   for (size_t i = 0; i < methods.size(); ++i) {
     const YAML::Node m = methods[i];
     const std::string where = fmt::format("methods.{}", i);
@@ -268,19 +239,20 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     if (m.IsScalar()) {
       spec.name = m.as<std::string>();
     } else {
-      CheckKeys(m, {"name", "variant", "palm_backoff"}, source, where);
-      spec.name = As<std::string>(m["name"], source, where + ".name", "a method name");
+      CheckYamlKeys(m, {"name", "variant", "palm_backoff"}, source, where);
+      spec.name = YamlAs<std::string>(m["name"], source, where + ".name", "a method name");
       if (m["variant"])
-        spec.variant = As<std::string>(m["variant"], source, where + ".variant", "a name");
+        spec.variant = YamlAs<std::string>(m["variant"], source, where + ".variant", "a name");
       if (m["palm_backoff"])
         spec.palm_backoff =
-            As<double>(m["palm_backoff"], source, where + ".palm_backoff", "metres");
+            YamlAs<double>(m["palm_backoff"], source, where + ".palm_backoff", "metres");
     }
     if (spec.name != "dataset" && spec.name != "heuristic-palm-facing" &&
         spec.name != "random-candidate") {
-      Fail(source, m, where + ".name",
-           fmt::format("expected dataset, heuristic-palm-facing or random-candidate, found '{}'",
-                       spec.name));
+      FailAtKey(
+          source, m, where + ".name",
+          fmt::format("expected dataset, heuristic-palm-facing or random-candidate, found '{}'",
+                      spec.name));
     }
     suite.methods.push_back(spec);
   }
@@ -289,8 +261,8 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     for (const std::string& name : suite.benchmarks[i].hands) {
       if (std::none_of(suite.hands.begin(), suite.hands.end(),
                        [&](const HandSpec& h) { return h.name == name; })) {
-        Fail(source, root["benchmarks"][i]["hands"], fmt::format("benchmarks.{}.hands", i),
-             fmt::format("no hand named '{}' in the suite's hands", name));
+        FailAtKey(source, root["benchmarks"][i]["hands"], fmt::format("benchmarks.{}.hands", i),
+                  fmt::format("no hand named '{}' in the suite's hands", name));
       }
     }
   }

@@ -68,8 +68,7 @@ nlohmann::ordered_json RunTaskGraspEval(const TaskGraspEvalRequest& request) {
                                        ? prediction.X_OG
                                        : protocol.candidates.at(s.object).at(s.chosen_id);
     const Eigen::Isometry3d X_OR = X_OT * assets::X_TG() * gripper->X_RG.inverse();
-    assets::SetHandState(*gripper_scene, {X_OR, std::vector<double>(gripper->joints.size(), 0.0)},
-                         gripper_data.get());
+    assets::SetHandState(*gripper_scene, {X_OR, gripper->OpenJoints()}, gripper_data.get());
     const metrics::CloudGraspResult region =
         metrics::EvaluateCloudGrasp({}, *gripper_scene, *gripper, gripper_data.get(), cloud.points,
                                     Eigen::Isometry3d::Identity());

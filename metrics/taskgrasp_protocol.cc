@@ -165,6 +165,17 @@ double TaskGraspPoseDistance(const Eigen::Isometry3d& X_OA, const Eigen::Isometr
   return (X_OA.translation() - X_OB.translation()).norm() + rotation_length_scale * angle;
 }
 
+std::vector<std::pair<int, double>> NearestTaskGraspCandidates(
+    const Eigen::Isometry3d& X_OG, const std::map<int, Eigen::Isometry3d>& candidates,
+    double rotation_length_scale) {
+  std::vector<std::pair<int, double>> matches;
+  for (const auto& [id, X_OC] : candidates)
+    matches.emplace_back(id, TaskGraspPoseDistance(X_OG, X_OC, rotation_length_scale));
+  std::stable_sort(matches.begin(), matches.end(),
+                   [](const auto& a, const auto& b) { return a.second < b.second; });
+  return matches;
+}
+
 std::optional<double> AveragePrecision(const std::vector<std::pair<double, bool>>& scored) {
   std::vector<std::pair<double, bool>> sorted = scored;
   std::sort(sorted.begin(), sorted.end(),
@@ -257,13 +268,8 @@ TaskGraspProtocolResult RunTaskGraspProtocol(const TaskGraspProtocolRequest& req
           throw InputError(fmt::format("{}:{}: no candidate grasps for object '{}' to match a pose",
                                        request.predictions_source, p->line, sample.object));
         }
-        std::vector<std::pair<int, double>> matches;
-        for (const auto& [id, X_OC] : cand->second) {
-          matches.emplace_back(
-              id, TaskGraspPoseDistance(p->X_OG, X_OC, request.options.rotation_length_scale));
-        }
-        std::stable_sort(matches.begin(), matches.end(),
-                         [](const auto& a, const auto& b) { return a.second < b.second; });
+        std::vector<std::pair<int, double>> matches = NearestTaskGraspCandidates(
+            p->X_OG, cand->second, request.options.rotation_length_scale);
         r.chosen_id = matches.front().first;
         r.match_distance = matches.front().second;
         matches.resize(std::min<size_t>(matches.size(), std::max(request.options.top_matches, 1)));

@@ -64,6 +64,12 @@ TaskGraspEvalSet BuildTaskGraspEvalSet(const std::vector<assets::TaskGraspLabel>
 double TaskGraspPoseDistance(const Eigen::Isometry3d& X_OA, const Eigen::Isometry3d& X_OB,
                              double rotation_length_scale);
 
+// Every candidate (grasp id → X_OG) with its TaskGraspPoseDistance to X_OG,
+// nearest first (ties in id order): how a free-form grasp is matched.
+std::vector<std::pair<int, double>> NearestTaskGraspCandidates(
+    const Eigen::Isometry3d& X_OG, const std::map<int, Eigen::Isometry3d>& candidates,
+    double rotation_length_scale);
+
 // sklearn's average_precision_score: Σ_n (R_n − R_{n−1}) P_n over the
 // distinct score thresholds, descending (ties form one threshold).
 // nullopt when there is no positive.

@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <optional>
-#include <random>
 #include <set>
 
 #include "assets/error.h"
@@ -20,6 +19,7 @@
 #include "assets/py_value.h"
 #include "assets/scene.h"
 #include "assets/taskgrasp.h"
+#include "benchmarks/mini/portable_random.h"
 #include "metrics/object_distance.h"
 
 namespace gd::benchmarks {
@@ -63,19 +63,6 @@ const std::map<std::string, std::string>& WordNetClasses() {
 constexpr std::array<std::array<int, 3>, 3> kPartColours = {
     {{{196, 78, 52}}, {{58, 110, 180}}, {{90, 160, 80}}}};
 constexpr int kColourNoise = 8;
-
-// std::mt19937_64's output is fixed by the standard, unlike the <random>
-// distributions, so the bytes written do not depend on the library.
-class Random {
- public:
-  explicit Random(uint64_t seed) : engine_(seed) {}
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  size_t Index(size_t n) { return static_cast<size_t>(Uniform() * static_cast<double>(n)); }
-  int Noise(int amplitude) { return static_cast<int>(Index(2 * amplitude + 1)) - amplitude; }
-
- private:
-  std::mt19937_64 engine_;
-};
 
 // A convex piece as the intersection of its face half-spaces n·x ≤ c.
 struct HalfSpaces {
@@ -180,7 +167,7 @@ double TriangleArea(const assets::TriangleMesh& mesh, int f) {
 
 std::vector<SurfacePoint> SampleVisibleSurface(const MiniObject& object,
                                                const std::vector<HalfSpaces>& pieces, int count,
-                                               Random& random) {
+                                               PortableRandom& random) {
   struct Face {
     int piece, face;
   };
@@ -410,7 +397,7 @@ std::vector<MiniTaskGraspObject> WriteMiniTaskGrasp(const fs::path& root,
     out.code = object.code;
     out.wordnet_class = WordNetClasses().at(object.category);
     const fs::path folder = root / "scans" / out.name;
-    Random random(options.seed + 7919 * index);
+    PortableRandom random(options.seed + 7919 * index);
 
     const JawSampler sampler(object);
     const std::vector<SurfacePoint> surface =

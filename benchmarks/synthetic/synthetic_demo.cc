@@ -6,9 +6,9 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <random>
 
 #include "assets/error.h"
+#include "benchmarks/mini/portable_random.h"
 #include "benchmarks/synthetic/synthetic_hand.h"
 
 namespace gd::benchmarks::synthetic {
@@ -17,21 +17,6 @@ namespace {
 constexpr int kHandLabel = 100;  // object pieces take 1 + their part's index
 const Eigen::Vector3d kSkin{0.87, 0.68, 0.56};
 const Eigen::Vector3d kPartColours[] = {{0.35, 0.55, 0.85}, {0.9, 0.55, 0.2}, {0.4, 0.75, 0.4}};
-
-// std::mt19937_64's sequence is fixed by the standard; its distributions are
-// not, so draws are made here for the same demo on every platform.
-class Draws {
- public:
-  explicit Draws(uint64_t seed) : engine_(seed) {}
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double Normal() {
-    const double u = 1 - Uniform(), v = Uniform();
-    return std::sqrt(-2 * std::log(u)) * std::cos(2 * M_PI * v);
-  }
-
- private:
-  std::mt19937_64 engine_;
-};
 
 // OpenCV camera at `eye` looking at `target`, image up along +z.
 Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
@@ -88,7 +73,7 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
     throw InputError(
         fmt::format("corruption strength: expected >= 0, found {}", corruption.strength));
   }
-  Draws draws(options.seed * 0x9E3779B97F4A7C15ull + 0x5eed);
+  PortableRandom draws(options.seed * 0x9E3779B97F4A7C15ull + 0x5eed);
   SyntheticDemo demo;
   SyntheticDemoTruth& truth = demo.truth;
 
@@ -193,6 +178,8 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
 
 void WriteSyntheticDemo(const std::filesystem::path& dir, const SyntheticDemo& demo) {
   assets::WriteDemoBundle(dir, demo.bundle);
+  std::vector<int> object_labels;
+  for (int label = 1; label < kHandLabel; ++label) object_labels.push_back(label);
   for (size_t t = 0; t < demo.images.size(); ++t) {
     const int frame = static_cast<int>(t);
     const render::RaycastImage& image = demo.images[t];
@@ -200,8 +187,6 @@ void WriteSyntheticDemo(const std::filesystem::path& dir, const SyntheticDemo& d
     render::WriteDepthPng(assets::DemoImagePath(dir, assets::DemoImage::kDepth, frame), image);
     render::WriteMaskPng(assets::DemoImagePath(dir, assets::DemoImage::kHandMask, frame), image,
                          {kHandLabel});
-    std::vector<int> object_labels;
-    for (int label = 1; label < kHandLabel; ++label) object_labels.push_back(label);
     render::WriteMaskPng(assets::DemoImagePath(dir, assets::DemoImage::kObjectMask, frame), image,
                          object_labels);
   }

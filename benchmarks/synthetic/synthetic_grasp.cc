@@ -10,11 +10,11 @@
 #include <limits>
 #include <memory>
 #include <numbers>
-#include <random>
 #include <tuple>
 #include <utility>
 
 #include "assets/error.h"
+#include "benchmarks/mini/portable_random.h"
 #include "metrics/object_distance.h"
 
 namespace gd::benchmarks::synthetic {
@@ -513,8 +513,7 @@ SyntheticGrasp SynthesizeGrasp(const SyntheticHand& hand, const SynthesisTarget&
   Vector3d a0 = -Vector3d::UnitZ() + Vector3d::UnitZ().dot(e) * e;
   if (a0.norm() < 0.3) a0 = Vector3d::UnitX() - Vector3d::UnitX().dot(e) * e;
   a0.normalize();
-  std::mt19937_64 rng(options.seed);
-  const double jitter = 0.5 * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+  const double jitter = 0.5 * PortableRandom(options.seed).Uniform();
 
   std::vector<Start> starts;
   for (int k = 0; k < options.num_approaches; ++k) {

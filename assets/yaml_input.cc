@@ -1,0 +1,41 @@
+#include "assets/yaml_input.h"
+
+namespace gd::assets {
+
+YAML::Node LoadYaml(const std::string& text, const std::string& source) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(
+        fmt::format("{}: line {}: malformed YAML: {}", source, e.mark.line + 1, e.msg));
+  }
+}
+
+void FailAtKey(const std::string& source, const YAML::Node& node, const std::string& key,
+               const std::string& message) {
+  const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+  const std::string where = key.empty() ? "" : fmt::format("key '{}': ", key);
+  throw InputError(line > 0 ? fmt::format("{}: line {}: {}{}", source, line, where, message)
+                            : fmt::format("{}: {}{}", source, where, message));
+}
+
+std::string YamlText(const YAML::Node& node) {
+  YAML::Emitter out;
+  out << YAML::Flow << node;
+  return out.c_str();
+}
+
+void CheckYamlKeys(const YAML::Node& map, const std::set<std::string>& known,
+                   const std::string& source, const std::string& where) {
+  if (!map.IsMap())
+    FailAtKey(source, map, where, fmt::format("expected a mapping, found '{}'", YamlText(map)));
+  for (const auto& entry : map) {
+    const std::string key = entry.first.as<std::string>();
+    if (!known.count(key)) {
+      FailAtKey(source, entry.first, where.empty() ? key : where + "." + key,
+                fmt::format("unknown key (known: {})", fmt::join(known, ", ")));
+    }
+  }
+}
+
+}  // namespace gd::assets

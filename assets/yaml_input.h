@@ -1,0 +1,42 @@
+#pragma once
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <string>
+
+#include "assets/error.h"
+
+namespace gd::assets {
+
+// YAML input whose errors name the file (`source`), the line and the key
+// path: "<source>: line <n>: key '<key>': <message>" (no line when the node
+// has none, no key part when `key` is empty). Shared by every YAML reader so
+// that users see one style of message.
+
+// Parses `text`; malformed YAML throws gd::InputError with its line.
+YAML::Node LoadYaml(const std::string& text, const std::string& source);
+
+[[noreturn]] void FailAtKey(const std::string& source, const YAML::Node& node,
+                            const std::string& key, const std::string& message);
+
+// The node as one line of YAML, for "found ..." in messages.
+std::string YamlText(const YAML::Node& node);
+
+// `node` as a T; a value of another type fails with "expected <expected>, found '<node>'".
+template <typename T>
+T YamlAs(const YAML::Node& node, const std::string& source, const std::string& key,
+         const char* expected) {
+  try {
+    return node.as<T>();
+  } catch (const YAML::Exception&) {
+    FailAtKey(source, node, key, fmt::format("expected {}, found '{}'", expected, YamlText(node)));
+  }
+}
+
+// `map` is a mapping whose keys are all in `known`; `where` is its key path.
+void CheckYamlKeys(const YAML::Node& map, const std::set<std::string>& known,
+                   const std::string& source, const std::string& where);
+
+}  // namespace gd::assets
