@@ -1,0 +1,132 @@
+#include "retarget/hand_kinematics.h"
+
+#include <fmt/format.h>
+
+#include "assets/error.h"
+
+namespace gd::retarget {
+
+HandKinematics::HandKinematics(const assets::HandModel& hand)
+    : hand_(hand), model_(assets::CompileHandAlone(hand)) {
+  const mjModel* m = model_.get();
+  data_.reset(mj_makeData(m));
+  for (const assets::HandJoint& joint : hand_.joints) {
+    const int id = assets::JointId(m, joint.name);
+    if (id < 0) throw InputError(fmt::format("{}: joint '{}' not in the compiled hand", hand.source, joint.name));
+    qpos_adr_.push_back(m->jnt_qposadr[id]);
+    dof_adr_.push_back(m->jnt_dofadr[id]);
+  }
+  auto joint_index = [&](int mj_joint) {
+    for (size_t j = 0; j < hand_.joints.size(); ++j)
+      if (assets::JointId(m, hand_.joints[j].name) == mj_joint) return static_cast<int>(j);
+    return -1;
+  };
+  independent_of_joint_.assign(hand_.joints.size(), 0);
+  for (int e = 0; e < m->neq; ++e) {
+    if (m->eq_type[e] != mjEQ_JOINT || !m->eq_active[e]) continue;
+    Coupling c;
+    c.follower = joint_index(m->eq_obj1id[e]);
+    if (c.follower < 0) continue;
+    c.leader = m->eq_obj2id[e] >= 0 ? joint_index(m->eq_obj2id[e]) : -1;
+    c.follower_ref = m->qpos0[m->jnt_qposadr[m->eq_obj1id[e]]];
+    if (c.leader >= 0) c.leader_ref = m->qpos0[m->jnt_qposadr[m->eq_obj2id[e]]];
+    std::copy(m->eq_data + mjNEQDATA * e, m->eq_data + mjNEQDATA * e + 5, c.coef);
+    couplings_.push_back(c);
+    independent_of_joint_[c.follower] = -1;
+  }
+  for (size_t j = 0; j < hand_.joints.size(); ++j) {
+    if (independent_of_joint_[j] < 0) continue;
+    independent_of_joint_[j] = static_cast<int>(independent_.size());
+    independent_.push_back(static_cast<int>(j));
+  }
+  jac_buffer_.resize(3 * m->nv);
+}
+
+std::vector<double> HandKinematics::Expand(const double* x) const {
+  std::vector<double> q(hand_.joints.size(), 0.0);
+  for (size_t k = 0; k < independent_.size(); ++k) q[independent_[k]] = x[k];
+  // As often as there are couplings, so chains (a follower's leader is itself a follower) settle.
+  for (size_t pass = 0; pass < couplings_.size(); ++pass) {
+    for (const Coupling& c : couplings_) {
+      const double u = c.leader >= 0 ? q[c.leader] - c.leader_ref : 0;
+      double y = 0, power = 1;
+      for (double k : c.coef) {
+        y += k * power;
+        power *= u;
+      }
+      q[c.follower] = c.follower_ref + y;
+    }
+  }
+  return q;
+}
+
+Eigen::MatrixXd HandKinematics::ExpandJacobian(const std::vector<double>& q) const {
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(num_joints(), independent_.size());
+  for (size_t k = 0; k < independent_.size(); ++k) D(independent_[k], k) = 1;
+  for (size_t pass = 0; pass < couplings_.size(); ++pass) {
+    for (const Coupling& c : couplings_) {
+      if (c.leader < 0) {
+        D.row(c.follower).setZero();
+        continue;
+      }
+      const double u = q[c.leader] - c.leader_ref;
+      double slope = 0, power = 1;
+      for (int k = 1; k < 5; ++k) {
+        slope += k * c.coef[k] * power;
+        power *= u;
+      }
+      D.row(c.follower) = slope * D.row(c.leader);
+    }
+  }
+  return D;
+}
+
+std::vector<double> HandKinematics::Independent(const std::vector<double>& q) const {
+  std::vector<double> x;
+  for (int j : independent_) x.push_back(q[j]);
+  return x;
+}
+
+void HandKinematics::SetJoints(const std::vector<double>& q) {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  for (size_t j = 0; j < q.size(); ++j) d->qpos[qpos_adr_[j]] = q[j];
+  mj_kinematics(m, d);
+  mj_comPos(m, d);  // mj_jac reads cdof, which mj_kinematics leaves stale
+}
+
+Eigen::Vector3d HandKinematics::Position(const HandPoint& point) const {
+  if (point.body < 0) return hand_.X_RG.translation();
+  const mjData* d = data_.get();
+  const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->xmat + 9 * point.body);
+  const Eigen::Map<const Eigen::Vector3d> x(d->xpos + 3 * point.body);
+  return x + R * point.p_B;
+}
+
+void HandKinematics::Jacobian(const HandPoint& point,
+                              Eigen::Matrix<double, 3, Eigen::Dynamic>& J_q) const {
+  const mjModel* m = model_.get();
+  J_q.setZero(3, num_joints());
+  if (point.body < 0) return;
+  const Eigen::Vector3d p = Position(point);
+  mj_jac(m, data_.get(), jac_buffer_.data(), nullptr, p.data(), point.body);
+  for (int j = 0; j < num_joints(); ++j)
+    for (int r = 0; r < 3; ++r) J_q(r, j) = jac_buffer_[r * m->nv + dof_adr_[j]];
+}
+
+HandPoint HandKinematics::Fingertip(int index) const {
+  const assets::Fingertip& tip = hand_.fingertips.at(index);
+  const int body = assets::BodyId(model_.get(), tip.body);
+  if (body < 0) throw InputError(fmt::format("{}: fingertip body '{}' not in the hand", hand_.source, tip.body));
+  return {body, tip.p_BT};
+}
+
+std::vector<int> HandKinematics::Chain(int fingertip) const {
+  const mjModel* m = model_.get();
+  const int root = assets::BodyId(m, hand_.root_body);
+  std::vector<int> chain;
+  for (int b = Fingertip(fingertip).body; b > 0 && b != root; b = m->body_parentid[b]) chain.insert(chain.begin(), b);
+  return chain;
+}
+
+}  // namespace gd::retarget

@@ -1,0 +1,388 @@
+#include "retarget/pipeline.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+
+#include "assets/error.h"
+#include "retarget/object_geometry.h"
+
+namespace gd::retarget {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Eigen::Vector3d;
+
+StageReport NewStage(const char* name) {
+  StageReport report;
+  report.name = name;
+  return report;
+}
+
+double Since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The vectors of the retargeting loss for a finger mapping (see
+// RetargetHumanMotion): robot points and, per vector, the human keypoints
+// it stands for (−1: the palm frame's origin) and what kind it is.
+enum class VectorKind { kPalmToTip, kPalmToJoint, kThumbToTip };
+struct VectorSet {
+  std::vector<HandPoint> points;
+  std::vector<RetargetVector> vectors;
+  std::vector<std::pair<int, int>> human;  // (origin keypoint, task keypoint)
+  std::vector<VectorKind> kinds;
+  std::vector<int> digits;
+};
+
+VectorSet BuildVectors(HandKinematics& kinematics, const FingerMapping& mapping) {
+  VectorSet set;
+  set.points.push_back({-1, Vector3d::Zero()});  // the palm: G's origin
+  const mjModel* m = kinematics.model();
+  int thumb_tip = -1;
+  const char* kDigitNames[] = {"thumb", "index", "middle", "ring", "little"};
+  for (int d = 0; d < kNumHumanDigits; ++d) {
+    const int f = mapping.fingertip[d];
+    if (f < 0) continue;
+    // Two fingers of one jaw share a fingertip: one set of vectors for it.
+    bool seen = false;
+    for (int e = 0; e < d; ++e) seen |= mapping.fingertip[e] == f;
+    if (seen) continue;
+    const int tip = static_cast<int>(set.points.size());
+    set.points.push_back(kinematics.Fingertip(f));
+    auto add = [&](int origin, int task, std::pair<int, int> human, VectorKind kind, const std::string& label) {
+      set.vectors.push_back({origin, task, label});
+      set.human.push_back(human);
+      set.kinds.push_back(kind);
+      set.digits.push_back(d);
+    };
+    add(0, tip, {-1, 4 * d + 4}, VectorKind::kPalmToTip, fmt::format("palm→{} tip", kDigitNames[d]));
+    // The finger's last two jointed bodies' origins stand for its DIP and PIP
+    // (the thumb's IP and MCP): where its chain bends.
+    std::vector<int> jointed;
+    for (int b : kinematics.Chain(f))
+      if (m->body_jntnum[b] > 0) jointed.push_back(b);
+    for (int k = 0; k < 2 && k < static_cast<int>(jointed.size()); ++k) {
+      const int point = static_cast<int>(set.points.size());
+      set.points.push_back({jointed[jointed.size() - 1 - k], Vector3d::Zero()});
+      add(0, point, {-1, 4 * d + 3 - k}, VectorKind::kPalmToJoint,
+          fmt::format("palm→{} {}", kDigitNames[d], k == 0 ? "distal joint" : "middle joint"));
+    }
+    if (d == 0) {
+      thumb_tip = tip;
+    } else if (thumb_tip >= 0) {
+      add(thumb_tip, tip, {4, 4 * d + 4}, VectorKind::kThumbToTip, fmt::format("thumb tip→{} tip", kDigitNames[d]));
+    }
+  }
+  return set;
+}
+
+// w_i(c): the grasp type says which digits oppose what. Palm opposition
+// (wraps): each VF2 finger's shape relative to the palm counts; pad
+// opposition: the thumb-to-finger vectors of VF2 count most, as the pads
+// must meet across the object. Digits outside VF2 are nearly free. An
+// adducted thumb lies along the hand, so its pairings matter little.
+std::vector<double> VectorWeights(const VectorSet& set, const GraspTypeInfo& type, bool taxonomy) {
+  std::vector<double> w(set.vectors.size(), 1.0);
+  if (!taxonomy) return w;
+  for (size_t i = 0; i < w.size(); ++i) {
+    const int d = set.digits[i];
+    const bool active = d == 0 || type.vf2[d];
+    double weight = 1;
+    switch (set.kinds[i]) {
+      case VectorKind::kPalmToTip: weight = type.palm_opposition ? 1.0 : 0.5; break;
+      case VectorKind::kPalmToJoint: weight = type.palm_opposition ? 0.5 : 0.2; break;
+      case VectorKind::kThumbToTip: weight = type.palm_opposition ? 0.3 : 3.0; break;
+    }
+    if (!active) weight *= 0.2;
+    if (set.kinds[i] == VectorKind::kThumbToTip && !type.thumb_abducted) weight *= 0.1;
+    w[i] = weight;
+  }
+  return w;
+}
+
+}  // namespace
+
+HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInput& input) {
+  const assets::DemoBundle& bundle = *input.bundle;
+  HumanMotion motion;
+  motion.grasp_frame = bundle.grasp_frame;
+  motion.right_hand = bundle.hand_side != "left";
+  const int T = bundle.frame_count;
+  if (T == 0 || !bundle.frames[0].X_CO)
+    throw InputError("the demonstration has no object poses (X_CO): the grasp cannot be put in the object's frame");
+  const Eigen::Isometry3d X_OC = bundle.frames[0].X_CO->inverse();
+
+  // Stage 1.
+  StageReport calibration = NewStage("depth_calibration");
+  const auto t1 = Clock::now();
+  std::vector<DepthImage> depth = input.depth;
+  if (input.observed_depth.depth.empty()) {
+    calibration.note = "no observed depth";
+  } else if (depth.empty() || input.object_mask.empty()) {
+    calibration.note = "the demonstration has no depth or object mask";
+  } else {
+    const DepthCalibrationResult fit = CalibrateDepth(options.depth, bundle.camera, depth[0],
+                                                      input.object_mask[0], input.observed_depth);
+    calibration.ran = fit.calibrated;
+    calibration.note = fit.reason;
+    calibration.values = {{"scale", fit.predicted_to_observed.scale},
+                          {"shift_z_m", fit.predicted_to_observed.t.z()},
+                          {"points", fit.num_points},
+                          {"inliers", fit.num_inliers},
+                          {"rms_before_mm", 1e3 * fit.rms_before},
+                          {"rms_after_mm", 1e3 * fit.rms_after}};
+    if (fit.calibrated)
+      for (DepthImage& d : depth) d = ApplyDepthCalibration(fit.predicted_to_observed, bundle.camera, d);
+  }
+  calibration.seconds = Since(t1);
+  motion.stages.push_back(calibration);
+
+  // Stage 2.
+  StageReport hand_opt = NewStage("hand_opt");
+  const auto t2 = Clock::now();
+  const bool can_optimise = !depth.empty() && !input.hand_mask.empty();
+  if (!options.hand_opt) hand_opt.note = "off";
+  else if (!can_optimise) hand_opt.note = "the demonstration has no depth or hand mask";
+  HandFrameCorrection previous;
+  double scale_sum = 0, icp_before = 0, icp_after = 0, depth_before = 0, depth_after = 0;
+  int optimised = 0, evaluations = 0;
+  for (int t = 0; t < T; ++t) {
+    const assets::DemoFrame& frame = bundle.frames[t];
+    HandKeypoints k_C = frame.keypoints_C;
+    motion.valid.push_back(frame.hand_valid);
+    if (frame.hand_valid && options.hand_opt && can_optimise) {
+      const HandFrameCorrection c = OptimiseHandFrame(options.hand, bundle.camera, k_C, depth[t],
+                                                      input.hand_mask[t], &previous);
+      if (c.optimised) {
+        for (Vector3d& p : k_C) p = c.Apply(p);
+        previous = c;
+        ++optimised;
+        scale_sum += c.scale;
+        icp_before += c.icp_rms_before;
+        icp_after += c.icp_rms_after;
+        depth_before += c.depth_rms_before;
+        depth_after += c.depth_rms_after;
+        evaluations += c.evaluations;
+      }
+    }
+    HandKeypoints k_O;
+    for (int i = 0; i < 21; ++i) k_O[i] = X_OC * k_C[i];
+    motion.keypoints_O.push_back(k_O);
+  }
+  if (options.hand_opt && can_optimise) {
+    hand_opt.ran = optimised > 0;
+    if (optimised == 0) hand_opt.note = "no frame had enough hand pixels with depth";
+    const double n = std::max(1, optimised);
+    hand_opt.values = {{"frames", optimised},
+                       {"mean_scale", scale_sum / n},
+                       {"icp_rms_before_mm", 1e3 * icp_before / n},
+                       {"icp_rms_after_mm", 1e3 * icp_after / n},
+                       {"depth_rms_before_mm", 1e3 * depth_before / n},
+                       {"depth_rms_after_mm", 1e3 * depth_after / n},
+                       {"evaluations", evaluations}};
+  }
+  hand_opt.seconds = Since(t2);
+  motion.stages.push_back(hand_opt);
+  bool any = false;
+  for (bool v : motion.valid) any |= v;
+  if (!any) throw InputError("no frame of the demonstration has a valid hand");
+  return motion;
+}
+
+PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets::HandModel& hand,
+                                   const PipelineInput& input, const HumanMotion& motion) {
+  PipelineResult result;
+  const int T = static_cast<int>(motion.keypoints_O.size());
+  // The frames with a hand; invalid ones reuse the last valid one.
+  std::vector<int> source(T, -1);
+  for (int t = 0, last = -1; t < T; ++t) {
+    if (motion.valid[t]) last = t;
+    source[t] = last;
+  }
+  for (int t = T - 1, next = -1; t >= 0; --t) {
+    if (motion.valid[t]) next = t;
+    if (source[t] < 0) source[t] = next;
+  }
+  const int grasp_frame = std::clamp(motion.grasp_frame, 0, T - 1);
+
+  // Stage 3.
+  StageReport affordance = NewStage("affordance");
+  const auto t3 = Clock::now();
+  const TaxonomyTable table = input.taxonomy ? *input.taxonomy : BuiltinTaxonomyTable();
+  if (input.grasp_type) {
+    result.grasp_type = *input.grasp_type;
+    result.grasp_type_source = "provider";
+  } else {
+    const TaxonomyDecision decision = DecideGraspType(table, input.task, input.object_category, input.part);
+    result.grasp_type = decision.type;
+    result.grasp_type_source = decision.source;
+  }
+  result.mapping = InferFingerMapping(hand);
+  affordance.ran = true;
+  affordance.note = fmt::format("{} ({}); fingers by {}{}", Info(result.grasp_type).name, result.grasp_type_source,
+                                result.mapping.how, options.taxonomy ? "" : "; taxonomy off: uniform weights");
+  affordance.values = {{"feix_number", Info(result.grasp_type).feix_number}};
+  affordance.seconds = Since(t3);
+  result.stages.push_back(affordance);
+
+  const ConvexObject object(input.pieces_O, input.piece_labels);
+  const Eigen::Isometry3d X_GR = hand.X_RG.inverse();
+  auto palm_frame = [&](int t) { return PalmFrame(motion.keypoints_O[source[t]], motion.right_hand); };
+
+  if (result.mapping.parallel_jaw) {
+    // A jaw copies the pinch: the thumb and index tips' midpoint, closing
+    // from thumb to index, approaching along the palm normal.
+    auto pinch = [&](int t) {
+      const HandKeypoints& k = motion.keypoints_O[source[t]];
+      const Vector3d y = (k[8] - k[4]).normalized();
+      Vector3d z = palm_frame(t).linear().col(2);
+      z = (z - z.dot(y) * y).normalized();
+      Eigen::Isometry3d X_OG = Eigen::Isometry3d::Identity();
+      X_OG.linear().col(0) = y.cross(z);
+      X_OG.linear().col(1) = y;
+      X_OG.linear().col(2) = z;
+      X_OG.translation() = 0.5 * (k[4] + k[8]);
+      return X_OG;
+    };
+    StageReport retarget = NewStage("retarget");
+    retarget.ran = true;
+    retarget.note = "parallel jaw: the pinch frame of thumb and index";
+    result.stages.push_back(retarget);
+    Eigen::Isometry3d X_OG = pinch(grasp_frame);
+    StageReport contact = NewStage("contact");
+    const auto t5 = Clock::now();
+    if (!options.contact) {
+      contact.note = "off";
+    } else {
+      const AntipodalResult antipodal = RefineAntipodal(options.antipodal, object, input.part, X_OG);
+      contact.ran = antipodal.found;
+      contact.note = antipodal.found ? "antipodal" : antipodal.reason;
+      contact.values = {{"candidates", antipodal.candidates},
+                        {"width_mm", 1e3 * antipodal.width},
+                        {"antipodal_angle_deg", antipodal.antipodal_angle * 180 / M_PI},
+                        {"moved_mm", 1e3 * (antipodal.X_OG.translation() - X_OG.translation()).norm()}};
+      if (antipodal.found) X_OG = antipodal.X_OG;
+    }
+    contact.seconds = Since(t5);
+    result.stages.push_back(contact);
+    const Eigen::Isometry3d correction = X_OG * pinch(grasp_frame).inverse();
+    result.pregrasp = {correction * pinch(0) * X_GR, hand.OpenJoints()};
+    result.grasp = {X_OG * X_GR, {}};
+    result.postgrasp = {correction * pinch(T - 1) * X_GR, {}};
+    return result;
+  }
+
+  // Stage 4: vectors in the palm frame P (human) and G (robot).
+  StageReport retarget = NewStage("retarget");
+  const auto t4 = Clock::now();
+  HandKinematics kinematics(hand);
+  const VectorSet set = BuildVectors(kinematics, result.mapping);
+  KinematicRetargeter retargeter(hand, set.points, set.vectors);
+  const std::vector<double> weights = VectorWeights(set, Info(result.grasp_type), options.taxonomy);
+  auto human_vectors = [&](int t) {
+    const HandKeypoints& k = motion.keypoints_O[source[t]];
+    const Eigen::Isometry3d X_PO = palm_frame(t).inverse();
+    std::vector<Vector3d> v;
+    for (const auto& [origin, task] : set.human)
+      v.push_back(X_PO * k[task] - (origin < 0 ? Vector3d::Zero() : Vector3d(X_PO * k[origin])));
+    return v;
+  };
+  // The global scale, from the grasp frame; then every frame in order, each
+  // warm-started from the one before.
+  RetargetOptions scale_options = options.retarget;
+  scale_options.optimise_scale = true;
+  scale_options.smoothness = 0;
+  scale_options.max_evaluations = std::max(options.retarget.max_evaluations, 500);
+  const RetargetFrameResult at_grasp =
+      retargeter.Solve(human_vectors(grasp_frame), weights, hand.OpenJoints(), options.initial_scale, scale_options);
+  result.retarget_scale = at_grasp.scale;
+  RetargetOptions frame_options = options.retarget;
+  frame_options.optimise_scale = false;
+  std::vector<std::vector<double>> q(T);
+  std::vector<double> q_prev = hand.OpenJoints();
+  double loss_sum = 0;
+  int evaluations = at_grasp.evaluations;
+  double tip_error_at_grasp = 0;
+  for (int t = 0; t < T; ++t) {
+    const RetargetFrameResult r = retargeter.Solve(human_vectors(t), weights, q_prev, result.retarget_scale, frame_options);
+    q[t] = r.q;
+    q_prev = r.q;
+    loss_sum += r.vector_loss;
+    evaluations += r.evaluations;
+    if (t == grasp_frame) {
+      double sum = 0;
+      int n = 0;
+      for (size_t i = 0; i < r.errors.size(); ++i)
+        if (set.kinds[i] == VectorKind::kPalmToTip) sum += r.errors[i], ++n;
+      tip_error_at_grasp = n > 0 ? sum / n : 0;
+    }
+  }
+  retarget.ran = true;
+  retarget.values = {{"scale", result.retarget_scale},
+                     {"vectors", static_cast<double>(set.vectors.size())},
+                     {"mean_loss", loss_sum / T},
+                     {"grasp_tip_error_mm", 1e3 * tip_error_at_grasp},
+                     {"evaluations", evaluations}};
+  retarget.seconds = Since(t4);
+  result.stages.push_back(retarget);
+
+  auto root_pose = [&](int t) { return palm_frame(t) * X_GR; };
+  Eigen::Isometry3d X_OR = root_pose(grasp_frame);
+  std::vector<double> q_grasp = q[grasp_frame];
+
+  // Stage 5.
+  StageReport contact = NewStage("contact");
+  const auto t5 = Clock::now();
+  if (!options.contact) {
+    contact.note = "off";
+  } else {
+    const HandKeypoints& k = motion.keypoints_O[source[grasp_frame]];
+    const GraspTypeInfo& type = Info(result.grasp_type);
+    std::vector<ContactTarget> targets;
+    for (int d = 0; d < kNumHumanDigits; ++d) {
+      const int f = result.mapping.fingertip[d];
+      if (f < 0 || (options.taxonomy && d > 0 && !type.vf2[d])) continue;
+      double distance = 0;
+      const Vector3d on_part = object.ClosestOnPart(k[4 * d + 4], input.part, &distance);
+      if (distance <= options.contact_distance) targets.push_back({f, on_part});
+    }
+    if (targets.empty()) {
+      contact.note = "no human fingertip in the task region";
+    } else {
+      const ContactRefinementResult refined =
+          RefineContacts(options.contact_refinement, kinematics, object, X_OR, q_grasp, targets);
+      contact.ran = true;
+      double before = 0, after = 0;
+      for (size_t i = 0; i < targets.size(); ++i) {
+        before += refined.distance_before[i] / targets.size();
+        after += refined.distance_after[i] / targets.size();
+      }
+      contact.values = {{"targets", static_cast<double>(targets.size())},
+                        {"distance_before_mm", 1e3 * before},
+                        {"distance_after_mm", 1e3 * after},
+                        {"penetration_before_mm", 1e3 * refined.penetration_before},
+                        {"penetration_after_mm", 1e3 * refined.penetration_after},
+                        {"evaluations", refined.evaluations}};
+      X_OR = refined.X_OR;
+      q_grasp = refined.q;
+    }
+  }
+  contact.seconds = Since(t5);
+  result.stages.push_back(contact);
+  const Eigen::Isometry3d correction = X_OR * root_pose(grasp_frame).inverse();
+  result.pregrasp = {correction * root_pose(0), q[0]};
+  result.grasp = {X_OR, q_grasp};
+  result.postgrasp = {correction * root_pose(T - 1), q[T - 1]};
+  return result;
+}
+
+PipelineResult RunGraspDreamer(const PipelineOptions& options, const assets::HandModel& hand,
+                               const PipelineInput& input) {
+  const HumanMotion motion = ExtractHumanMotion(options, input);
+  PipelineResult result = RetargetHumanMotion(options, hand, input, motion);
+  result.stages.insert(result.stages.begin(), motion.stages.begin(), motion.stages.end());
+  return result;
+}
+
+}  // namespace gd::retarget

@@ -1,0 +1,103 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "assets/demo_bundle.h"
+#include "assets/hand_model.h"
+#include "assets/mesh.h"
+#include "retarget/affordance.h"
+#include "retarget/contact_refinement.h"
+#include "retarget/depth_calibration.h"
+#include "retarget/hand_trajectory.h"
+#include "retarget/kinematic_retarget.h"
+
+namespace gd::retarget {
+
+// The GraspDreamer method after its neural models (design.md, "The
+// GraspDreamer method"). The three switches are the seed paper's ablations.
+struct PipelineOptions {
+  bool hand_opt = true;  // stage 2 (off: the estimator's keypoints as they are)
+  bool taxonomy = true;  // stage 3's grasp type weights the vectors (off: all 1)
+  bool contact = true;   // stage 5 (off: the retargeted grasp as it is)
+  DepthCalibrationOptions depth;
+  HandTrajectoryOptions hand;
+  RetargetOptions retarget;
+  ContactRefinementOptions contact_refinement;
+  AntipodalOptions antipodal;
+  // m: a human fingertip this near the task part at the grasp frame is a
+  // contact the robot's mapped fingertip is pulled onto.
+  double contact_distance = 0.02;
+  double initial_scale = 1.2;  // the global scale's start (robot hands are larger)
+};
+
+struct PipelineInput {
+  const assets::DemoBundle* bundle = nullptr;
+  // Per bundle frame, or empty when the bundle has none.
+  std::vector<DepthImage> depth;  // metres (demo units converted)
+  std::vector<MaskImage> hand_mask, object_mask;
+  // The observation's real depth, seen by the demonstration's camera at
+  // frame 0 (empty: no depth calibration).
+  DepthImage observed_depth;
+  // The object (frame O, m) as convex pieces with part labels, the task's part.
+  std::vector<assets::TriangleMesh> pieces_O;
+  std::vector<std::string> piece_labels;
+  std::string task, object_category, part;
+  const TaxonomyTable* taxonomy = nullptr;  // null: the built-in table
+  // A VLM provider's decision, which replaces the table's.
+  std::optional<GraspType> grasp_type;
+};
+
+// One step of the plan: the hand root R in O and its joints
+// (HandModel::joints order). An empty q means "close the hand at this pose"
+// (a parallel jaw's grasp: the simulator squeezes).
+struct PlanStep {
+  Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
+  std::vector<double> q;
+};
+
+// What a stage did: name, whether it ran (and why not), its figures, its time.
+struct StageReport {
+  std::string name;
+  bool ran = false;
+  std::string note;
+  std::vector<std::pair<std::string, double>> values;
+  double seconds = 0;
+};
+
+struct PipelineResult {
+  PlanStep pregrasp, grasp, postgrasp;  // the plan τ
+  GraspType grasp_type = GraspType::kMediumWrap;
+  std::string grasp_type_source;
+  FingerMapping mapping;
+  double retarget_scale = 1;
+  std::vector<StageReport> stages;  // depth_calibration, hand_opt, affordance, retarget, contact
+};
+
+// Stages 1-2, which do not depend on the robot: the human hand's keypoints
+// per frame in the object's rest frame O (the object's pose at frame 0),
+// after depth calibration and hand-trajectory optimisation.
+struct HumanMotion {
+  std::vector<HandKeypoints> keypoints_O;  // per bundle frame
+  std::vector<bool> valid;                 // hand found (and kept) in that frame
+  int grasp_frame = 0;
+  bool right_hand = true;
+  std::vector<StageReport> stages;  // depth_calibration, hand_opt
+};
+HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInput& input);
+
+// Stages 3-5 for one hand.
+PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets::HandModel& hand,
+                                   const PipelineInput& input, const HumanMotion& motion);
+
+// Runs stages 1-5 on one demonstration for one hand. Deterministic. Throws
+// gd::InputError when the demonstration cannot be used (no object poses,
+// no frame with a valid hand); a stage that cannot run for want of data
+// (no depth, no mask) is skipped and says so in its report.
+PipelineResult RunGraspDreamer(const PipelineOptions& options, const assets::HandModel& hand,
+                               const PipelineInput& input);
+
+}  // namespace gd::retarget

@@ -1,0 +1,1 @@
+gd_add_test_suite(retarget DEPS gd_render fmt::fmt)
