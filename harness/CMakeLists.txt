@@ -1,6 +1,6 @@
 gd_add_module(harness
   DEPS gd_assets gd_retarget gd_metrics gd_render gd_results
-  PRIVATE_DEPS gd_benchmarks yaml-cpp nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
+  PRIVATE_DEPS gd_benchmarks gd_synthetic yaml-cpp nlohmann_json::nlohmann_json fmt::fmt TBB::tbb)
 
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 OUTPUT_VARIABLE GD_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

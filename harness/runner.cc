@@ -19,6 +19,7 @@
 #include "assets/taskgrasp.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/mini/mini_taskgrasp.h"
+#include "harness/graspdreamer_method.h"
 #include "harness/heuristic_grasp.h"
 #include "harness/progress.h"
 #include "metrics/cloud_grasp.h"
@@ -45,6 +46,7 @@ struct ObjectEntry {
   double mass_kg = 0;  // > 0: the asset's own mass, used instead of the protocol's density
   std::vector<assets::GraspRecord> grasps;
   std::string input_hash;
+  std::string category;  // mini: the object's category (the taxonomy rules match it)
   // TaskGrasp benchmarks: the scan (centred frame O) and the annotated
   // candidates X_OT (TaskGrasp's gripper convention); `pieces` is the
   // optional mesh, `tasks` the task → part table.
@@ -59,8 +61,8 @@ struct SceneEntry {
 
 std::string FileHash(const fs::path& path) { return StableHash(assets::ReadFileBytes(path)); }
 
-// A value computed once and shared; a failure is remembered and rethrown as
-// the same message, so a broken input fails each of its trials with its reason.
+// A value computed once and shared; a failure is remembered and rethrown
+// (the same exception), so a broken input fails each of its trials with its reason.
 template <typename T>
 class OnceCache {
  public:
@@ -73,13 +75,13 @@ class OnceCache {
       lock.unlock();
       try {
         entry.value = std::make_shared<T>(make());
-      } catch (const std::exception& e) {
-        entry.error = e.what();
+      } catch (const std::exception&) {
+        entry.error = std::current_exception();
       }
       lock.lock();
       it = entries_.emplace(key, std::move(entry)).first;
     }
-    if (!it->second.error.empty()) throw InputError(it->second.error);
+    if (it->second.error) std::rethrow_exception(it->second.error);
     return *it->second.value;
   }
   template <typename F>
@@ -92,7 +94,7 @@ class OnceCache {
  private:
   struct Entry {
     std::shared_ptr<T> value;
-    std::string error;
+    std::exception_ptr error;
   };
   std::mutex mutex_;
   std::map<std::string, Entry> entries_;
@@ -110,7 +112,8 @@ metrics::TaskGraspEvalSet TaskGraspEvalSetOf(const BenchmarkSpec& spec) {
 
 class TrialContext {
  public:
-  explicit TrialContext(const Suite& suite) : suite_(suite) {}
+  TrialContext(const Suite& suite, fs::path provider_cache)
+      : suite_(suite), provider_cache_(std::move(provider_cache)) {}
 
   const assets::HandModel& Hand(int index) {
     return hands_.Get(std::to_string(index), [&] {
@@ -151,6 +154,7 @@ class TrialContext {
           entry.piece_labels = o.piece_labels;
           entry.tasks = o.tasks;
           entry.mass_kg = o.mass_kg;
+          entry.category = o.category;
         }
         if (entry.pieces.empty()) throw InputError(fmt::format("mini suite: no object '{}'", code));
         return entry;
@@ -201,6 +205,28 @@ class TrialContext {
     return mini_;
   }
 
+  // graspdreamer's demonstration of (object, task), and the human motion
+  // extracted from it (stages 1-2, shared by every hand).
+  std::shared_ptr<const GraspDreamerDemo> Demo(const MethodSpec& method, const std::string& code,
+                                               const benchmarks::MiniTask& task, int seed_index) {
+    const std::string key =
+        fmt::format("{}|{:.17g}|{}|{}|{}", method.demos.Text(), method.demos.strength, code, task.task, seed_index);
+    return demos_.Get(key, [&] {
+      for (const benchmarks::MiniObject& o : MiniObjects())
+        if (o.code == code) return LoadGraspDreamerDemo(method, o, task, seed_index, provider_cache_ / "providers");
+      throw InputError(fmt::format("mini suite: no object '{}'", code));
+    });
+  }
+  const retarget::HumanMotion& Motion(const MethodSpec& method, const std::string& code,
+                                      const benchmarks::MiniTask& task, int seed_index) {
+    const std::string key = fmt::format("{}|{:.17g}|{}|{}|{}|{}", method.demos.Text(), method.demos.strength,
+                                        code, task.task, seed_index, method.pipeline.hand_opt);
+    return motions_.Get(key, [&] {
+      return retarget::ExtractHumanMotion(PipelineOptionsOf(method), Demo(method, code, task, seed_index)->input);
+    });
+  }
+  const fs::path& provider_cache() const { return provider_cache_; }
+
   std::map<std::string, std::string> InputHashes() {
     std::map<std::string, std::string> hashes;
     objects_.ForEach([&](const std::string& key, const ObjectEntry& e) {
@@ -211,6 +237,9 @@ class TrialContext {
 
  private:
   const Suite& suite_;
+  const fs::path provider_cache_;
+  OnceCache<std::shared_ptr<const GraspDreamerDemo>> demos_;
+  OnceCache<retarget::HumanMotion> motions_;
   OnceCache<assets::HandModel> hands_;
   OnceCache<ObjectEntry> objects_;
   OnceCache<SceneEntry> scenes_;
@@ -385,6 +414,39 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
       scale = g.scale;
       grasp.grasp.X_WR = g.X_OR;
       grasp.grasp.q = hand.JointsFromNamed(g.joints, "dexgraspnet");
+    } else if (method.name == kGraspDreamerMethod) {
+      const benchmarks::MiniTask* task = FindTask(object, trial.task);
+      if (task == nullptr)
+        throw InputError(fmt::format("object '{}' has no task '{}'", trial.object, trial.task));
+      const std::shared_ptr<const GraspDreamerDemo> demo =
+          context.Demo(method, trial.object, *task, trial.seed_index);
+      record.demos = demo->label;
+      const retarget::HumanMotion& motion = context.Motion(method, trial.object, *task, trial.seed_index);
+      retarget::PipelineInput input = demo->input;
+      std::optional<retarget::TaxonomyTable> rules;
+      if (!method.pipeline.taxonomy_rules.empty()) {
+        rules = retarget::ParseTaxonomyTable(assets::ReadFileBytes(method.pipeline.taxonomy_rules),
+                                             method.pipeline.taxonomy_rules.string());
+        input.taxonomy = &*rules;
+      }
+      if (method.pipeline.grasp_type_provider)
+        input.grasp_type = AskGraspTypeProvider(*method.pipeline.grasp_type_provider, *demo,
+                                                context.provider_cache() / "providers");
+      const retarget::PipelineResult plan =
+          retarget::RetargetHumanMotion(PipelineOptionsOf(method), hand, input, motion);
+      std::vector<retarget::StageReport> stages = motion.stages;
+      stages.insert(stages.end(), plan.stages.begin(), plan.stages.end());
+      for (const retarget::StageReport& stage : stages) record.timings[stage.name] = stage.seconds;
+      grasp.grasp = {plan.grasp.X_OR, plan.grasp.q};
+      if (grasp.grasp.q.empty()) {
+        // A jaw's plan is a pose; the hand closes there.
+        grasp.grasp.q = CloseHandAt(hand, {object.pieces, object.piece_labels, task->part}, plan.grasp.X_OR);
+      }
+      details["demo"] = demo->source;
+      details["grasp_type"] = retarget::Info(plan.grasp_type).name;
+      details["grasp_type_source"] = plan.grasp_type_source;
+      details["finger_mapping"] = plan.mapping.fingertip;
+      details["stages"] = StagesJson(stages);
     } else {
       const benchmarks::MiniTask* task = FindTask(object, trial.task);
       if (task == nullptr)
@@ -429,6 +491,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     record.timings["sim"] = result.sim_seconds;
     record.timings["mj_step"] = result.step_seconds;
     record.timings["steps"] = static_cast<double>(result.steps);
+    details["seed_index"] = trial.seed_index;
     details["scale"] = scale;
     details["contacts_per_link"] = result.contacts_per_link;
     details["contacts_per_piece"] = result.contacts_per_piece;
@@ -437,6 +500,8 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     record.details_json = details.dump();
   } catch (const InputError& e) {
     fail("invalid_input", e.what());
+  } catch (const ProviderFailure& e) {
+    fail("provider_failed", e.what());
   } catch (const assets::MujocoError& e) {
     fail("mujoco_error", e.what());
   } catch (const std::exception& e) {
@@ -494,6 +559,7 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
       std::vector<std::tuple<std::string, int, std::string>> units =
           name == "dataset" ? records : tasks;
       if (name == "random-candidate" && !benchmark.IsTaskGrasp()) units.clear();
+      if (name == kGraspDreamerMethod && benchmark.name != "mini") units.clear();
       if (name == kHeuristicGraspMethod && benchmark.IsTaskGrasp()) {
         std::erase_if(units, [&](const auto& unit) {
           std::error_code ec;
@@ -515,11 +581,15 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
             trial.grasp_index = grasp_index;
             trial.task = task;
             trial.seed_index = s;
-            trial.id = StableHash(fmt::format(
+            const MethodSpec& method = suite.methods[m];
+            std::string identity = fmt::format(
                 "benchmark={}|split={}|object={}|grasp={}|task={}|hand={}|method={}|variant={}|"
                 "seed={}",
                 benchmark.name, benchmark.split, object, grasp_index, task, suite.hands[h].name,
-                suite.methods[m].name, suite.methods[m].variant, s));
+                method.name, method.variant, s);
+            if (method.name == kGraspDreamerMethod)
+              identity += fmt::format("|demos={}|strength={:.17g}", method.demos.Text(), method.demos.strength);
+            trial.id = StableHash(identity);
             trial.seed = std::stoull(StableHash("seed:" + trial.id), nullptr, 16);
             trials.push_back(trial);
           }
@@ -540,7 +610,8 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
 }
 
 results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial) {
-  TrialContext context(suite);
+  // Providers' runs are cached across processes by their request.
+  TrialContext context(suite, fs::temp_directory_path() / "gdbench-cache");
   DataPool pool;
   results::TrialRecord record = Evaluate(suite, trial, context, pool);
   record.config_hash = ConfigHash(suite);
@@ -596,7 +667,7 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
       todo.push_back(&all[i]);
   }
 
-  TrialContext context(suite);
+  TrialContext context(suite, options.out / "cache");
   std::mutex mutex;
   std::condition_variable wake;
   std::vector<results::TrialRecord> pending;
@@ -654,6 +725,7 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
   report.summary = results::SummarizeRun(options.out);
   results::WriteSummary(options.out, report.summary);
   results::WriteTables(options.out, report.summary);
+  report.ablation_table = results::WriteAblationTable(options.out);
   report.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return report;
 }

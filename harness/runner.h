@@ -43,6 +43,7 @@ struct RunReport {
   int errors = 0;  // of those run, trials that ended in an error status
   double seconds = 0;
   nlohmann::ordered_json summary;
+  std::string ablation_table;  // results::WriteAblationTable's, "" when the run has no variants
 };
 
 // Runs a suite into `options.out` (design: "Output directory"): resumes what

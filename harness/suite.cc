@@ -1,6 +1,7 @@
 #include "harness/suite.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include "assets/error.h"
 #include "assets/io.h"
 #include "assets/yaml_input.h"
+#include "benchmarks/synthetic/synthetic_demo.h"
 
 namespace gd::harness {
 namespace {
@@ -76,6 +78,30 @@ fs::path Resolve(const fs::path& base, const std::string& p) {
   if (p.empty()) return {};
   const fs::path path(p);
   return path.is_absolute() ? path : (base / path).lexically_normal();
+}
+
+DemoSource ParseDemoSource(const std::string& text, const fs::path& base_dir, const std::string& source,
+                           const YAML::Node& node, const std::string& key) {
+  DemoSource demos;
+  const size_t colon = text.find(':');
+  const std::string kind = colon == std::string::npos ? "folder" : text.substr(0, colon);
+  const std::string rest = colon == std::string::npos ? text : text.substr(colon + 1);
+  if (kind == "synthetic") {
+    const std::vector<std::string> profiles = benchmarks::synthetic::CorruptionProfileNames();
+    if (std::find(profiles.begin(), profiles.end(), rest) == profiles.end()) {
+      FailAtKey(source, node, key,
+                fmt::format("synthetic profile '{}': expected one of {}", rest, fmt::join(profiles, ", ")));
+    }
+    demos.profile = rest;
+  } else if (kind == "folder" || kind == "providers") {
+    if (rest.empty()) FailAtKey(source, node, key, fmt::format("expected {}:<path>", kind));
+    demos.path = Resolve(base_dir, rest);
+  } else {
+    FailAtKey(source, node, key,
+              fmt::format("expected synthetic:<profile>, folder:<dir> or providers:<file.yaml>, found '{}'", text));
+  }
+  demos.kind = kind;
+  return demos;
 }
 
 // `where`: the key path of the node, for messages ("protocol", "benchmarks.1.protocol").
@@ -236,24 +262,60 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     const YAML::Node m = methods[i];
     const std::string where = fmt::format("methods.{}", i);
     MethodSpec spec;
+    bool variant_given = false;
     if (m.IsScalar()) {
       spec.name = m.as<std::string>();
     } else {
-      CheckYamlKeys(m, {"name", "variant", "palm_backoff"}, source, where);
+      CheckYamlKeys(m, {"name", "variant", "palm_backoff", "demos", "demo_strength", "pipeline"},
+                    source, where);
       spec.name = YamlAs<std::string>(m["name"], source, where + ".name", "a method name");
-      if (m["variant"])
+      if (m["variant"]) {
         spec.variant = YamlAs<std::string>(m["variant"], source, where + ".variant", "a name");
+        variant_given = true;
+      }
       if (m["palm_backoff"])
         spec.palm_backoff =
             YamlAs<double>(m["palm_backoff"], source, where + ".palm_backoff", "metres");
     }
     if (spec.name != "dataset" && spec.name != "heuristic-palm-facing" &&
-        spec.name != "random-candidate") {
-      FailAtKey(
-          source, m, where + ".name",
-          fmt::format("expected dataset, heuristic-palm-facing or random-candidate, found '{}'",
-                      spec.name));
+        spec.name != "random-candidate" && spec.name != kGraspDreamerMethod) {
+      FailAtKey(source, m, where + ".name",
+                fmt::format("expected dataset, heuristic-palm-facing, random-candidate or "
+                            "graspdreamer, found '{}'",
+                            spec.name));
     }
+    if (!m.IsScalar()) {
+      for (const char* key : {"demos", "demo_strength", "pipeline"}) {
+        if (m[key] && spec.name != kGraspDreamerMethod)
+          FailAtKey(source, m[key], where + "." + key, "only the graspdreamer method takes it");
+      }
+      if (m["demos"]) {
+        const std::string text =
+            YamlAs<std::string>(m["demos"], source, where + ".demos", "a demo source");
+        spec.demos = ParseDemoSource(text, base_dir, source, m["demos"], where + ".demos");
+      }
+      if (m["demo_strength"]) {
+        spec.demos.strength =
+            YamlAs<double>(m["demo_strength"], source, where + ".demo_strength", "a number");
+      }
+      if (const YAML::Node p = m["pipeline"]) {
+        const std::string key = where + ".pipeline";
+        CheckYamlKeys(p, {"hand_opt", "taxonomy", "contact", "taxonomy_rules", "grasp_type_provider"},
+                      source, key);
+        if (p["hand_opt"]) spec.pipeline.hand_opt = YamlAs<bool>(p["hand_opt"], source, key + ".hand_opt", "true or false");
+        if (p["taxonomy"]) spec.pipeline.taxonomy = YamlAs<bool>(p["taxonomy"], source, key + ".taxonomy", "true or false");
+        if (p["contact"]) spec.pipeline.contact = YamlAs<bool>(p["contact"], source, key + ".contact", "true or false");
+        if (p["taxonomy_rules"]) {
+          spec.pipeline.taxonomy_rules = Resolve(
+              base_dir, YamlAs<std::string>(p["taxonomy_rules"], source, key + ".taxonomy_rules", "a path"));
+        }
+        if (p["grasp_type_provider"]) {
+          spec.pipeline.grasp_type_provider =
+              ParseProviderSpec(p["grasp_type_provider"], source, key + ".grasp_type_provider");
+        }
+      }
+    }
+    if (spec.name == kGraspDreamerMethod && !variant_given) spec.variant = spec.pipeline.VariantName();
     suite.methods.push_back(spec);
   }
   suite.protocol = ParseProtocol(root["protocol"], source, "protocol");
@@ -314,14 +376,47 @@ std::string ResolvedYaml(const Suite& suite) {
   out << YAML::Key << "methods" << YAML::Value << YAML::BeginSeq;
   for (const MethodSpec& m : suite.methods) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << m.name << YAML::Key << "variant"
-        << YAML::Value << m.variant << YAML::Key << "palm_backoff" << YAML::Value << m.palm_backoff
-        << YAML::EndMap;
+        << YAML::Value << m.variant << YAML::Key << "palm_backoff" << YAML::Value << m.palm_backoff;
+    if (m.name == kGraspDreamerMethod) {
+      out << YAML::Key << "demos" << YAML::Value << m.demos.Text() << YAML::Key << "demo_strength"
+          << YAML::Value << m.demos.strength << YAML::Key << "pipeline" << YAML::Value << YAML::BeginMap
+          << YAML::Key << "hand_opt" << YAML::Value << m.pipeline.hand_opt << YAML::Key << "taxonomy"
+          << YAML::Value << m.pipeline.taxonomy << YAML::Key << "contact" << YAML::Value
+          << m.pipeline.contact;
+      if (!m.pipeline.taxonomy_rules.empty())
+        out << YAML::Key << "taxonomy_rules" << YAML::Value << m.pipeline.taxonomy_rules.string();
+      if (const auto& provider = m.pipeline.grasp_type_provider) {
+        out << YAML::Key << "grasp_type_provider" << YAML::Value << YAML::BeginMap << YAML::Key
+            << "command" << YAML::Value << YAML::Flow << provider->command << YAML::Key << "shell"
+            << YAML::Value << provider->shell << YAML::Key << "timeout_s" << YAML::Value
+            << provider->timeout_s << YAML::Key << "retries" << YAML::Value << provider->retries
+            << YAML::EndMap;
+      }
+      out << YAML::EndMap;
+    }
+    out << YAML::EndMap;
   }
   out << YAML::EndSeq;
   out << YAML::Key << "protocol" << YAML::Value;
   EmitProtocol(out, suite.protocol);
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+std::string DemoSource::Label() const {
+  return kind == "synthetic" ? profile : path.filename().string();
+}
+
+std::string DemoSource::Text() const {
+  return kind == "synthetic" ? "synthetic:" + profile : kind + ":" + path.string();
+}
+
+std::string PipelineSwitches::VariantName() const {
+  std::vector<std::string> off;
+  if (!hand_opt) off.push_back("hand_opt=off");
+  if (!taxonomy) off.push_back("taxonomy=off");
+  if (!contact) off.push_back("contact=off");
+  return off.empty() ? "full" : fmt::format("{}", fmt::join(off, ","));
 }
 
 std::string ConfigHash(const Suite& suite) { return StableHash(ResolvedYaml(suite)); }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "assets/hand_model.h"
+#include "harness/provider.h"
 #include "metrics/success_protocol.h"
 
 namespace gd::harness {
@@ -41,16 +42,53 @@ struct HandSpec {
   double kp = -1, kv = -1, force_limit = -1;
 };
 
+// Where the graspdreamer method's human demonstrations come from (`demos:`).
+struct DemoSource {
+  // "synthetic:<profile>": the synthetic generator (benchmarks/synthetic/)
+  // with a corruption profile of strength `strength`; "folder:<dir>" (or a
+  // bare path): bundles at <dir>/<object>/<task>/ (demo.json, one generator's
+  // output); "providers:<file.yaml>": generated fresh by the providers of a
+  // demo-generation file (harness/demo_generation.h), cached under
+  // <out>/cache/providers.
+  std::string kind = "synthetic";
+  std::string profile = "clean";
+  double strength = 1.0;
+  std::filesystem::path path;
+
+  // The `demos` column: the profile, or the folder's or file's name (a
+  // folder's trials record their bundles' generator instead).
+  std::string Label() const;
+  std::string Text() const;  // as written in the suite
+};
+
+// The seed paper's ablation switches (retarget/pipeline.h).
+struct PipelineSwitches {
+  bool hand_opt = true, taxonomy = true, contact = true;
+  std::filesystem::path taxonomy_rules;  // empty: the built-in table
+  // A VLM that decides the grasp type instead of the rules: its request is
+  // {"task", "object", "part", "instruction", "types": [...]}, and it writes
+  // {out}/grasp_type.json {"type": "<one of types>"}.
+  std::optional<ProviderSpec> grasp_type_provider;
+  // "full", or the switches that are off: "hand_opt=off", "hand_opt=off,contact=off".
+  std::string VariantName() const;
+};
+
 struct MethodSpec {
   // "dataset": the benchmark's own grasps; "heuristic-palm-facing": see
   // harness/heuristic_grasp.h (objects with part-labelled meshes);
   // "random-candidate": one of a TaskGrasp object's annotated candidates,
-  // uniformly at random from the trial's seed (the chance baseline).
+  // uniformly at random from the trial's seed (the chance baseline);
+  // "graspdreamer": the seed paper's pipeline (retarget/pipeline.h) on a
+  // demonstration per (object, task) of the mini suite.
   std::string name;
-  std::string variant = "full";
+  std::string variant = "full";  // graspdreamer: PipelineSwitches::VariantName() unless set
   double palm_backoff =
       0;  // m: move the grasp's root back along the hand's approach (a perturbation)
+  DemoSource demos;           // graspdreamer
+  PipelineSwitches pipeline;  // graspdreamer
 };
+
+inline constexpr char kGraspDreamerMethod[] = "graspdreamer";
 
 // A suite: what to run, fully resolved. Built from YAML (see benchmarks/*.yaml)
 // plus key=value overrides of any key by its dotted path (list items by index:

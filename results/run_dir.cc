@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "results/error.h"
+#include "results/paired.h"
 #include "results/run_store.h"
 #include "results/tables.h"
 
@@ -69,6 +70,12 @@ nlohmann::ordered_json SummarizeRun(const std::filesystem::path& dir,
   const SummaryMeta meta{store.GetMeta("suite").value_or(""), store.GetMeta("git").value_or(""),
                          store.GetMeta("config_hash").value_or("")};
   return Summarize(store.LoadAll(), meta, group_by);
+}
+
+std::string WriteAblationTable(const std::filesystem::path& dir) {
+  const std::string table = FormatPairedTable(ComparePairedVariants(OpenRun(dir).LoadAll()));
+  if (!table.empty()) WriteAtomically(dir / "tables" / "ablation.md", table);
+  return table;
 }
 
 void MergeRuns(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out) {

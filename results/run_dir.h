@@ -34,6 +34,11 @@ nlohmann::ordered_json SummarizeRun(const std::filesystem::path& dir,
 // timings. Throws ResultsError, naming what clashed, when an input has no
 // store, OUT already has one, the inputs' config_hash meta differ (both
 // hashes), or a trial's records disagree (the trial and both folders).
+// The run's variants against their `full` variant, pair by pair
+// (results/paired.h), as Markdown; written to DIR/tables/ablation.md (and
+// returned) when the run has any, else "" and no file.
+std::string WriteAblationTable(const std::filesystem::path& dir);
+
 void MergeRuns(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out);
 
 }  // namespace gd::results

@@ -147,7 +147,7 @@ ContactRefinementResult RefineContacts(const ContactRefinementOptions& options, 
   Refinement r{&options, &kinematics, &object, &targets, {}, SurfaceSamples(kinematics.model(), options.samples_per_geom),
                kinematics.Independent(q), X_OR, X_OR, Vector3d::Zero(), {}, {}, 0};
   for (const ContactTarget& t : targets) {
-    r.tips.push_back(kinematics.Fingertip(t.fingertip));
+    r.tips.push_back(t.point);
     r.centre += t.p_O / static_cast<double>(targets.size());
   }
   auto distances = [&](const std::vector<double>& qq, const Eigen::Isometry3d& X) {

@@ -18,9 +18,9 @@ struct ContactRefinementOptions {
   int joint_evaluations = 150, wrist_evaluations = 200;
 };
 
-// A fingertip to put on a point: HandModel::fingertips index, target in O.
+// A hand point (a fingertip, or the palm: G's origin) to put on a point in O.
 struct ContactTarget {
-  int fingertip = 0;
+  HandPoint point;
   Eigen::Vector3d p_O = Eigen::Vector3d::Zero();
 };
 
@@ -33,7 +33,7 @@ struct ContactRefinementResult {
   double seconds = 0;
 };
 
-// Stage 5 for dexterous hands: the chosen fingertips are pulled onto their
+// Stage 5 for dexterous hands: the chosen fingertips (and the palm) are pulled onto their
 // targets (the human contact points in the task region), alternating an
 // SLSQP step over the joints (analytic gradients) with a BOBYQA step over a
 // rigid wrist correction about the targets' centroid, each minimising

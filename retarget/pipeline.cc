@@ -276,18 +276,11 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   // Stage 4: vectors in the palm frame P (human) and G (robot).
   StageReport retarget = NewStage("retarget");
   const auto t4 = Clock::now();
-  HandKinematics kinematics(hand);
-  const VectorSet set = BuildVectors(kinematics, result.mapping);
-  KinematicRetargeter retargeter(hand, set.points, set.vectors);
-  const std::vector<double> weights = VectorWeights(set, Info(result.grasp_type), options.taxonomy);
-  auto human_vectors = [&](int t) {
-    const HandKeypoints& k = motion.keypoints_O[source[t]];
-    const Eigen::Isometry3d X_PO = palm_frame(t).inverse();
-    std::vector<Vector3d> v;
-    for (const auto& [origin, task] : set.human)
-      v.push_back(X_PO * k[task] - (origin < 0 ? Vector3d::Zero() : Vector3d(X_PO * k[origin])));
-    return v;
-  };
+  RetargetSetup setup = MakeRetargetSetup(hand, result.mapping, result.grasp_type, options.taxonomy);
+  KinematicRetargeter& retargeter = *setup.retargeter;
+  HandKinematics& kinematics = retargeter.kinematics();
+  const std::vector<double>& weights = setup.weights;
+  auto human_vectors = [&](int t) { return HumanVectors(setup, motion.keypoints_O[source[t]], motion.right_hand); };
   // The global scale, from the grasp frame; then every frame in order, each
   // warm-started from the one before.
   RetargetOptions scale_options = options.retarget;
@@ -314,13 +307,13 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
       double sum = 0;
       int n = 0;
       for (size_t i = 0; i < r.errors.size(); ++i)
-        if (set.kinds[i] == VectorKind::kPalmToTip) sum += r.errors[i], ++n;
+        if (setup.tip_vectors[i]) sum += r.errors[i], ++n;
       tip_error_at_grasp = n > 0 ? sum / n : 0;
     }
   }
   retarget.ran = true;
   retarget.values = {{"scale", result.retarget_scale},
-                     {"vectors", static_cast<double>(set.vectors.size())},
+                     {"vectors", static_cast<double>(weights.size())},
                      {"mean_loss", loss_sum / T},
                      {"grasp_tip_error_mm", 1e3 * tip_error_at_grasp},
                      {"evaluations", evaluations}};
@@ -345,7 +338,15 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
       if (f < 0 || (options.taxonomy && d > 0 && !type.vf2[d])) continue;
       double distance = 0;
       const Vector3d on_part = object.ClosestOnPart(k[4 * d + 4], input.part, &distance);
-      if (distance <= options.contact_distance) targets.push_back({f, on_part});
+      if (distance <= options.contact_distance) targets.push_back({kinematics.Fingertip(f), on_part});
+    }
+    // Palm opposition (the wraps): the palm is the first virtual finger and
+    // must stay on the part too, or the fingertips alone drag the wrist off it.
+    if (options.taxonomy && type.palm_opposition && !targets.empty()) {
+      double distance = 0;
+      const Vector3d palm = PalmFrame(k, motion.right_hand).translation();
+      const Vector3d on_part = object.ClosestOnPart(palm, input.part, &distance);
+      if (distance <= options.contact_distance) targets.push_back({{-1, Vector3d::Zero()}, on_part});
     }
     if (targets.empty()) {
       contact.note = "no human fingertip in the task region";
@@ -375,6 +376,26 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   result.grasp = {X_OR, q_grasp};
   result.postgrasp = {correction * root_pose(T - 1), q[T - 1]};
   return result;
+}
+
+RetargetSetup MakeRetargetSetup(const assets::HandModel& hand, const FingerMapping& mapping, GraspType type,
+                                bool taxonomy) {
+  HandKinematics kinematics(hand);
+  const VectorSet set = BuildVectors(kinematics, mapping);
+  RetargetSetup setup;
+  setup.retargeter = std::make_unique<KinematicRetargeter>(hand, set.points, set.vectors);
+  setup.weights = VectorWeights(set, Info(type), taxonomy);
+  setup.human = set.human;
+  for (VectorKind kind : set.kinds) setup.tip_vectors.push_back(kind == VectorKind::kPalmToTip);
+  return setup;
+}
+
+std::vector<Vector3d> HumanVectors(const RetargetSetup& setup, const HandKeypoints& k, bool right_hand) {
+  const Eigen::Isometry3d X_PO = PalmFrame(k, right_hand).inverse();
+  std::vector<Vector3d> v;
+  for (const auto& [origin, task] : setup.human)
+    v.push_back(X_PO * k[task] - (origin < 0 ? Vector3d::Zero() : Vector3d(X_PO * k[origin])));
+  return v;
 }
 
 PipelineResult RunGraspDreamer(const PipelineOptions& options, const assets::HandModel& hand,

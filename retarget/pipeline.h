@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -92,6 +93,22 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
 // Stages 3-5 for one hand.
 PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets::HandModel& hand,
                                    const PipelineInput& input, const HumanMotion& motion);
+
+// Stage 4's problem for a hand, as the pipeline poses it: vectors from the
+// palm (G's origin; the human palm frame P's) to each mapped fingertip and
+// to the last two joints of its finger, and from the thumb tip to each other
+// fingertip; weights by grasp type (all 1 without the taxonomy).
+struct RetargetSetup {
+  std::unique_ptr<KinematicRetargeter> retargeter;
+  std::vector<double> weights;
+  std::vector<std::pair<int, int>> human;  // per vector: human keypoints (origin, task), −1 = P's origin
+  std::vector<bool> tip_vectors;           // per vector: palm → fingertip
+};
+RetargetSetup MakeRetargetSetup(const assets::HandModel& hand, const FingerMapping& mapping,
+                                GraspType type, bool taxonomy);
+// The human's vectors of a frame in P's axes, which stand for G's.
+std::vector<Eigen::Vector3d> HumanVectors(const RetargetSetup& setup, const HandKeypoints& keypoints,
+                                          bool right_hand);
 
 // Runs stages 1-5 on one demonstration for one hand. Deterministic. Throws
 // gd::InputError when the demonstration cannot be used (no object poses,

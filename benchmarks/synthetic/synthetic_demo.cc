@@ -14,7 +14,6 @@
 namespace gd::benchmarks::synthetic {
 namespace {
 
-constexpr int kHandLabel = 100;  // object pieces take 1 + their part's index
 const Eigen::Vector3d kSkin{0.87, 0.68, 0.56};
 const Eigen::Vector3d kPartColours[] = {{0.35, 0.55, 0.85}, {0.9, 0.55, 0.2}, {0.4, 0.75, 0.4}};
 
@@ -49,7 +48,7 @@ render::RaycastImage RenderFrame(const MiniObject& object, const SyntheticHand& 
     render::RaycastSurface surface;
     surface.mesh_W = assets::CapsuleMesh(capsule.p_start, capsule.p_end, capsule.radius, 12);
     surface.rgb = kSkin;
-    surface.label = kHandLabel;
+    surface.label = kSyntheticHandLabel;
     surfaces.push_back(std::move(surface));
   }
   return render::RaycastScene(std::move(surfaces)).Render(camera, X_OC);
@@ -179,14 +178,14 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
 void WriteSyntheticDemo(const std::filesystem::path& dir, const SyntheticDemo& demo) {
   assets::WriteDemoBundle(dir, demo.bundle);
   std::vector<int> object_labels;
-  for (int label = 1; label < kHandLabel; ++label) object_labels.push_back(label);
+  for (int label = 1; label < kSyntheticHandLabel; ++label) object_labels.push_back(label);
   for (size_t t = 0; t < demo.images.size(); ++t) {
     const int frame = static_cast<int>(t);
     const render::RaycastImage& image = demo.images[t];
     render::WriteRgbPng(assets::DemoImagePath(dir, assets::DemoImage::kRgb, frame), image);
     render::WriteDepthPng(assets::DemoImagePath(dir, assets::DemoImage::kDepth, frame), image);
     render::WriteMaskPng(assets::DemoImagePath(dir, assets::DemoImage::kHandMask, frame), image,
-                         {kHandLabel});
+                         {kSyntheticHandLabel});
     render::WriteMaskPng(assets::DemoImagePath(dir, assets::DemoImage::kObjectMask, frame), image,
                          object_labels);
   }

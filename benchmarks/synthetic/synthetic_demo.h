@@ -65,6 +65,10 @@ struct SyntheticDemoTruth {
   Eigen::Isometry3d X_OC = Eigen::Isometry3d::Identity();  // the camera in the object's rest frame
 };
 
+// Labels in SyntheticDemo::images: object pieces 1 + their part's index in
+// MiniObject::parts, the hand this.
+inline constexpr int kSyntheticHandLabel = 100;
+
 struct SyntheticDemo {
   assets::DemoBundle bundle;
   SyntheticDemoTruth truth;

@@ -47,6 +47,8 @@ void ParseShard(const std::string& text, gd::harness::RunOptions& options) {
 int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options) {
   const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
   std::cout << gd::results::FormatTable(report.summary, gd::results::TableFormat::kMarkdown);
+  if (!report.ablation_table.empty())
+    std::cout << "\nAblations, paired against the full pipeline:\n\n" << report.ablation_table;
   std::cerr << fmt::format(
       "gdbench: {} trials in the suite, {} in this shard, {} already done, {} run ({} errors) in "
       "{:.1f} s; results in {}\n",

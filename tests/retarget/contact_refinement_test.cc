@@ -67,7 +67,7 @@ TEST(ContactRefinementTest, LandsFingertipsOnTargetsWithoutPenetrating) {
     X_OB.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), n).toRotationMatrix();
     X_OB.translation() = p + 0.01 * n;
     blocks.push_back(Box(X_OB, {0.01, 0.015, 0.015}));
-    targets.push_back({f, p});
+    targets.push_back({tip, p});
   }
   const ConvexObject object(blocks, {"part", "part"});
   ASSERT_LT(MujocoPenetration(hand, blocks, Eigen::Isometry3d::Identity(), q_true), 0.0005);

@@ -1,0 +1,62 @@
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "assets/demo_bundle.h"
+#include "benchmarks/mini/mini_suite.h"
+#include "harness/suite.h"
+#include "retarget/pipeline.h"
+
+namespace gd::harness {
+
+// A provider (generator, depth, hand estimator, verifier, grasp-type VLM)
+// failed, hung or wrote garbage: the trial's status says so, with the
+// provider's reason and stderr tail; the run goes on.
+class ProviderFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One demonstration, ready for the pipeline: the bundle, its images as
+// arrays, the observation (the object alone, ray-cast from the bundle's
+// camera at the object's frame-0 pose: what a real RGB-D camera would see
+// before the hand comes), the object and its task part.
+struct GraspDreamerDemo {
+  assets::DemoBundle bundle;
+  retarget::PipelineInput input;  // input.bundle points at `bundle`
+  std::string label;              // the `demos` column: the profile, or the bundle's generator
+  nlohmann::ordered_json source;  // where it came from (path, provider tries)
+};
+
+// Makes or reads the demonstration of `task` on `object` for the method's
+// demo source (MethodSpec::demos), sample `seed_index`:
+//  - synthetic: MakeSyntheticDemo with the profile and strength, seeded by
+//    (object, task, seed_index);
+//  - folder: <dir>/<object code>/<task>/ (with seed_index > 0:
+//    <dir>/<object>/<task>/<seed_index>/);
+//  - providers: GenerateDemo with the file's providers, cached under
+//    `provider_cache`.
+// Throws gd::InputError for a missing or broken bundle, ProviderFailure when
+// generation fails or every try is rejected.
+std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const MethodSpec& method,
+                                                             const benchmarks::MiniObject& object,
+                                                             const benchmarks::MiniTask& task,
+                                                             int seed_index,
+                                                             const std::filesystem::path& provider_cache);
+
+// The pipeline's options for a method's switches.
+retarget::PipelineOptions PipelineOptionsOf(const MethodSpec& method);
+
+// The grasp type from the method's VLM provider (PipelineSwitches::
+// grasp_type_provider). Throws ProviderFailure naming what went wrong.
+retarget::GraspType AskGraspTypeProvider(const ProviderSpec& provider, const GraspDreamerDemo& demo,
+                                         const std::filesystem::path& provider_cache);
+
+// The stages' reports as JSON for a trial's details.
+nlohmann::ordered_json StagesJson(const std::vector<retarget::StageReport>& stages);
+
+}  // namespace gd::harness

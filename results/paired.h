@@ -1,0 +1,38 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "results/trial_record.h"
+
+namespace gd::results {
+
+// The exact two-sided McNemar test: with b pairs where only the first
+// succeeded and c where only the second did, p = min(1, 2 P(X ≤ min(b, c)))
+// for X ~ Binomial(b + c, 1/2); 1 when b + c = 0.
+double McNemarExactP(int b, int c);
+
+// One variant of a method against a base variant, trial by trial: pairs are
+// trials that agree on benchmark, split, hand, method, demos, object, task,
+// grasp index and seed index (details "seed_index") and differ only in the
+// variant; error trials and trials without a success value are left out.
+struct PairedComparison {
+  std::string benchmark, split, hand, method, demos, variant, base_variant;
+  int pairs = 0;
+  int successes = 0, base_successes = 0;  // over the pairs
+  int only_base = 0, only_variant = 0;    // discordant pairs
+  double p_value = 1;                     // McNemarExactP(only_base, only_variant)
+};
+
+// Every variant ≠ `base_variant` of every method that has both, in sorted
+// order of (benchmark, split, method, demos, hand, variant).
+std::vector<PairedComparison> ComparePairedVariants(const std::vector<TrialRecord>& records,
+                                                    const std::string& base_variant = "full");
+
+// A Markdown table of the comparisons: one line per comparison with the
+// variant's and the base's Success over the pairs (percent, Wilson 95 %
+// interval), the difference, the discordant counts and p. Empty when there
+// are none.
+std::string FormatPairedTable(const std::vector<PairedComparison>& comparisons);
+
+}  // namespace gd::results

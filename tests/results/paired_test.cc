@@ -1,0 +1,64 @@
+#include "results/paired.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+namespace gd::results {
+namespace {
+
+TEST(PairedTest, McNemarExactMatchesTheBinomialTail) {
+  // 6 discordant pairs all one way: 2 · (1/2)^6.
+  EXPECT_NEAR(McNemarExactP(6, 0), 2.0 / 64, 1e-15);
+  EXPECT_NEAR(McNemarExactP(0, 6), 2.0 / 64, 1e-15);
+  // b = 1, c = 9: 2 · (1 + 10) / 1024.
+  EXPECT_NEAR(McNemarExactP(1, 9), 22.0 / 1024, 1e-15);
+  EXPECT_EQ(McNemarExactP(5, 5), 1.0);
+  EXPECT_EQ(McNemarExactP(0, 0), 1.0);
+}
+
+TrialRecord Trial(const std::string& variant, const std::string& object, int seed_index, bool success) {
+  TrialRecord r;
+  r.trial_id = variant + object + std::to_string(seed_index);
+  r.benchmark = "mini";
+  r.split = "mini";
+  r.hand = "allegro";
+  r.method = "graspdreamer";
+  r.variant = variant;
+  r.demos = "scale-drift";
+  r.object = object;
+  r.task = "t";
+  r.status = success ? TrialStatus::kSuccess : TrialStatus::kFailed;
+  r.metrics["success"] = success ? 1 : 0;
+  r.details_json = "{\"seed_index\": " + std::to_string(seed_index) + "}";
+  return r;
+}
+
+TEST(PairedTest, PairsTrialsThatDifferOnlyInTheVariant) {
+  std::vector<TrialRecord> records;
+  // Seven units: full succeeds on all but one; hand_opt=off on only one,
+  // which full also holds.
+  for (int i = 0; i < 7; ++i) {
+    records.push_back(Trial("full", "o" + std::to_string(i % 4), i / 4, i != 6));
+    records.push_back(Trial("hand_opt=off", "o" + std::to_string(i % 4), i / 4, i == 0));
+  }
+  // An unpaired trial and an error trial do not count.
+  records.push_back(Trial("hand_opt=off", "lonely", 0, true));
+  TrialRecord error = Trial("full", "o0", 5, true);
+  error.status = TrialStatus::kError;
+  records.push_back(error);
+  const std::vector<PairedComparison> c = ComparePairedVariants(records);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].variant, "hand_opt=off");
+  EXPECT_EQ(c[0].pairs, 7);
+  EXPECT_EQ(c[0].base_successes, 6);
+  EXPECT_EQ(c[0].successes, 1);
+  EXPECT_EQ(c[0].only_base, 5);
+  EXPECT_EQ(c[0].only_variant, 0);
+  EXPECT_NEAR(c[0].p_value, 2.0 / 32, 1e-15);
+  const std::string table = FormatPairedTable(c);
+  EXPECT_THAT(table, ::testing::HasSubstr("| graspdreamer | hand_opt=off vs full | scale-drift | allegro | 7 | 14.3"));
+  EXPECT_THAT(table, ::testing::HasSubstr("| 5 / 0 | 0.0625 |"));
+}
+
+}  // namespace
+}  // namespace gd::results
