@@ -15,6 +15,15 @@ namespace {
 
 constexpr char kConfigFileName[] = "config.resolved.yaml";
 
+// Timings differ between two runs of the same trial; nothing else may.
+bool SameResult(TrialRecord a, TrialRecord b) {
+  a.timings.clear();
+  b.timings.clear();
+  return a == b;
+}
+
+}  // namespace
+
 void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());
   const std::filesystem::path tmp = path.string() + ".tmp";
@@ -32,7 +41,6 @@ void WriteAtomically(const std::filesystem::path& path, const std::string& text)
   }
 }
 
-// Unlike RunStore::Open, does not create a store where there is none.
 RunStore OpenRun(const std::filesystem::path& dir) {
   const std::filesystem::path path = dir / kStoreFileName;
   if (!std::filesystem::is_regular_file(path)) {
@@ -40,15 +48,6 @@ RunStore OpenRun(const std::filesystem::path& dir) {
   }
   return RunStore::Open(path);
 }
-
-// Timings differ between two runs of the same trial; nothing else may.
-bool SameResult(TrialRecord a, TrialRecord b) {
-  a.timings.clear();
-  b.timings.clear();
-  return a == b;
-}
-
-}  // namespace
 
 void WriteSummary(const std::filesystem::path& dir, const nlohmann::ordered_json& summary) {
   WriteAtomically(dir / "summary.json", summary.dump(2) + "\n");
@@ -68,7 +67,7 @@ nlohmann::ordered_json SummarizeRun(const std::filesystem::path& dir,
   const RunStore store = OpenRun(dir);
   const SummaryMeta meta{store.GetMeta("suite").value_or(""), store.GetMeta("git").value_or(""),
                          store.GetMeta("config_hash").value_or("")};
-  return Summarize(store.LoadAll(), meta, group_by);
+  return Summarize(store.LoadAll(), meta, group_by, store.LoadRatings());
 }
 
 void MergeRuns(const std::vector<std::filesystem::path>& dirs, const std::filesystem::path& out) {
@@ -108,6 +107,8 @@ void MergeRuns(const std::vector<std::filesystem::path>& dirs, const std::filesy
   std::vector<TrialRecord> records;
   for (auto& [id, entry] : trials) records.push_back(std::move(entry.first));
   merged.PutBatch(records);
+  // The survey's ratings travel with the trials (a rater's later answer wins).
+  for (const RunStore& input : inputs) merged.PutRatings(input.LoadRatings());
   for (const auto& [key, value] : inputs[0].AllMeta()) merged.SetMeta(key, value);
   nlohmann::json merged_from = nlohmann::json::array();
   for (const std::filesystem::path& dir : dirs) merged_from.push_back(dir.string());

@@ -4,6 +4,7 @@
 #include <sqlite3.h>
 
 #include <cmath>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <utility>
 
@@ -30,6 +31,15 @@ CREATE TABLE IF NOT EXISTS trials (
   timings     TEXT NOT NULL,
   details     TEXT);
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);
+)sql";
+
+constexpr const char* kCreateRatings = R"sql(
+CREATE TABLE IF NOT EXISTS ratings (
+  rater TEXT NOT NULL, item TEXT NOT NULL, trial_id TEXT NOT NULL,
+  intent       INTEGER CHECK (intent BETWEEN 1 AND 5),
+  part_correct INTEGER CHECK (part_correct IN (0, 1)),
+  source TEXT NOT NULL,
+  PRIMARY KEY (rater, item));
 )sql";
 
 // Column order shared by the INSERT and the SELECT.
@@ -148,10 +158,20 @@ RunStore RunStore::Open(const std::filesystem::path& sqlite_path) {
   return store;
 }
 
-void RunStore::PutBatch(const std::vector<TrialRecord>& records) {
-  sqlite3* db = db_.get();
+void RunStore::InTransaction(const std::function<void()>& body) {
   Exec("BEGIN IMMEDIATE");
   try {
+    body();
+    Exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_.get(), "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void RunStore::PutBatch(const std::vector<TrialRecord>& records) {
+  sqlite3* db = db_.get();
+  InTransaction([&] {
     Statement insert = Prepare(path_, db,
                                fmt::format("INSERT OR REPLACE INTO trials ({}) VALUES "
                                            "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
@@ -181,12 +201,7 @@ void RunStore::PutBatch(const std::vector<TrialRecord>& records) {
       if (sqlite3_step(stmt) != SQLITE_DONE) Fail(path_, db, "writing trial " + r.trial_id);
       sqlite3_reset(stmt);
     }
-    insert.reset();
-    Exec("COMMIT");
-  } catch (...) {
-    sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
-    throw;
-  }
+  });
 }
 
 std::set<std::string> RunStore::FinishedIds() const {
@@ -218,6 +233,50 @@ std::vector<TrialRecord> RunStore::LoadAll() const {
     r.details_json = Text(s, i++);
   }
   return records;
+}
+
+void RunStore::PutRatings(const std::vector<Rating>& ratings) {
+  sqlite3* db = db_.get();
+  InTransaction([&] {
+    Exec(kCreateRatings);
+    Statement insert = Prepare(path_, db,
+                               "INSERT OR REPLACE INTO ratings (rater, item, trial_id, intent, "
+                               "part_correct, source) VALUES (?, ?, ?, ?, ?, ?)");
+    sqlite3_stmt* stmt = insert.get();
+    for (const Rating& r : ratings) {
+      BindText(stmt, 1, r.rater);
+      BindText(stmt, 2, r.item);
+      BindText(stmt, 3, r.trial_id);
+      r.intent ? sqlite3_bind_int(stmt, 4, *r.intent) : sqlite3_bind_null(stmt, 4);
+      r.part_correct ? sqlite3_bind_int(stmt, 5, *r.part_correct) : sqlite3_bind_null(stmt, 5);
+      BindText(stmt, 6, r.source);
+      if (sqlite3_step(stmt) != SQLITE_DONE) {
+        Fail(path_, db, fmt::format("writing rating {} × {} ({})", r.rater, r.item, r.source));
+      }
+      sqlite3_reset(stmt);
+    }
+  });
+}
+
+std::vector<Rating> RunStore::LoadRatings() const {
+  Statement exists = Prepare(
+      path_, db_.get(), "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'ratings'");
+  if (!NextRow(path_, db_.get(), exists.get())) return {};
+  Statement stmt = Prepare(path_, db_.get(),
+                           "SELECT rater, item, trial_id, intent, part_correct, source FROM "
+                           "ratings ORDER BY trial_id, rater, item");
+  sqlite3_stmt* s = stmt.get();
+  std::vector<Rating> ratings;
+  while (NextRow(path_, db_.get(), s)) {
+    Rating& r = ratings.emplace_back();
+    r.rater = Text(s, 0);
+    r.item = Text(s, 1);
+    r.trial_id = Text(s, 2);
+    if (sqlite3_column_type(s, 3) != SQLITE_NULL) r.intent = sqlite3_column_int(s, 3);
+    if (sqlite3_column_type(s, 4) != SQLITE_NULL) r.part_correct = sqlite3_column_int(s, 4) != 0;
+    r.source = Text(s, 5);
+  }
+  return ratings;
 }
 
 void RunStore::SetMeta(const std::string& key, const std::string& value) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "results/rating.h"
 #include "results/trial_record.h"
 
 struct sqlite3;
@@ -32,6 +34,16 @@ namespace gd::results {
 //     timings     TEXT NOT NULL,      -- JSON object {name: seconds}
 //     details     TEXT);              -- TrialRecord::details_json verbatim, NULL when ""
 //   CREATE TABLE meta (key TEXT PRIMARY KEY NOT NULL, value TEXT NOT NULL);
+//
+// and, once `gdbench survey ingest` has stored ratings (older stores lack it,
+// which reads as "no ratings", so the schema version stays 1):
+//
+//   CREATE TABLE ratings (
+//     rater TEXT NOT NULL, item TEXT NOT NULL, trial_id TEXT NOT NULL,
+//     intent       INTEGER CHECK (intent BETWEEN 1 AND 5),    -- NULL: not answered
+//     part_correct INTEGER CHECK (part_correct IN (0, 1)),    -- NULL: not answered
+//     source TEXT NOT NULL,                                   -- "FILE:LINE"
+//     PRIMARY KEY (rater, item));
 //
 // Queried with plain sqlite3, e.g.
 //   SELECT method, avg(json_extract(metrics, '$.success')) FROM trials
@@ -62,6 +74,13 @@ class RunStore {
   // Every stored trial, ordered by trial_id (byte order).
   std::vector<TrialRecord> LoadAll() const;
 
+  // Writes `ratings` in one transaction, replacing a stored rating of the
+  // same (rater, item): a rater's corrected sheet, ingested again, wins.
+  void PutRatings(const std::vector<Rating>& ratings);
+  // Every stored rating, ordered by trial_id, rater, item; none when the
+  // store has no ratings table.
+  std::vector<Rating> LoadRatings() const;
+
   void SetMeta(const std::string& key, const std::string& value);
   std::optional<std::string> GetMeta(const std::string& key) const;
   std::map<std::string, std::string> AllMeta() const;
@@ -75,6 +94,8 @@ class RunStore {
 
   RunStore(std::filesystem::path path, sqlite3* db);
   void Exec(const char* sql) const;
+  // Runs `body` in one BEGIN IMMEDIATE ... COMMIT, rolled back when it throws.
+  void InTransaction(const std::function<void()>& body);
 
   std::filesystem::path path_;
   std::unique_ptr<sqlite3, Closer> db_;

@@ -7,8 +7,11 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
+#include <tuple>
 
+#include "results/agreement.h"
 #include "results/error.h"
 
 namespace gd::results {
@@ -65,12 +68,30 @@ class Mean {
   int count_ = 0;
 };
 
+// The human ratings of one trial.
+struct TrialRatings {
+  std::vector<double> intents;
+  int part_yes = 0, part_answers = 0;
+};
+
+Json Interval(std::pair<double, double> bounds) {
+  if (std::isnan(bounds.first)) return nullptr;
+  return {Round6(bounds.first), Round6(bounds.second)};
+}
+
+Json AlphaValue(const AlphaResult& result) {
+  return std::isnan(result.alpha) ? Json(nullptr) : Json(Round6(result.alpha));
+}
+
 Json Row(const std::vector<std::string>& group_by, const std::vector<std::string>& key,
-         const std::vector<const TrialRecord*>& trials) {
+         const std::vector<const TrialRecord*>& trials,
+         const std::map<std::string, TrialRatings>& ratings) {
   Json row = Json::object();
   for (size_t i = 0; i < group_by.size(); ++i) row[group_by[i]] = key[i];
   int n_failed = 0, successes = 0, tested = 0;
-  Mean pia, intent, penetration, seconds, physics;
+  Mean pia, penetration, seconds, physics;
+  std::vector<double> intents;  // one per trial that has an intent value
+  int part_yes = 0, part_answers = 0;
   std::map<std::string, int> outcomes;
   for (const TrialRecord* t : trials) {
     if (t->status == TrialStatus::kError) {
@@ -84,7 +105,18 @@ Json Row(const std::vector<std::string>& group_by, const std::vector<std::string
       ++tested;
     }
     pia.Add(t->metrics, "pia");
-    intent.Add(t->metrics, "intent");
+    if (auto it = ratings.find(t->trial_id); it != ratings.end() && !it->second.intents.empty()) {
+      const std::vector<double>& v = it->second.intents;
+      double sum = 0;
+      for (double x : v) sum += x;
+      intents.push_back(sum / static_cast<double>(v.size()));
+    } else if (auto m = t->metrics.find("intent"); m != t->metrics.end()) {
+      intents.push_back(m->second);
+    }
+    if (auto it = ratings.find(t->trial_id); it != ratings.end()) {
+      part_yes += it->second.part_yes;
+      part_answers += it->second.part_answers;
+    }
     penetration.Add(t->metrics, "penetration_max_mm");
     physics.Add(t->metrics, "physics_success");
     seconds.Add(t->timings, "total");
@@ -101,7 +133,25 @@ Json Row(const std::vector<std::string>& group_by, const std::vector<std::string
     row["success_ci95"] = nullptr;
   }
   row["pia"] = pia.Value();
-  row["intent"] = intent.Value();
+  if (intents.empty()) {
+    row["intent"] = nullptr;
+  } else {
+    double sum = 0;
+    for (double x : intents) sum += x;
+    row["intent"] = Round6(sum / static_cast<double>(intents.size()));
+  }
+  // Clamped to the 1-5 scale, as Wilson's bounds are to [0, 1]: few, spread
+  // ratings give a t interval wider than the scale.
+  const auto [lo, hi] = MeanInterval95(intents);
+  row["intent_ci95"] =
+      std::isnan(lo) ? Json(nullptr) : Interval({std::max(1.0, lo), std::min(5.0, hi)});
+  if (part_answers > 0) {
+    row["pia_human"] = Round6(static_cast<double>(part_yes) / part_answers);
+    row["pia_human_ci95"] = Interval(WilsonInterval95(part_yes, part_answers));
+  } else {
+    row["pia_human"] = nullptr;
+    row["pia_human_ci95"] = nullptr;
+  }
   row["penetration_max_mm"] = penetration.Value();
   row["seconds_per_trial"] = seconds.Value();
   // Where success is by label (TaskGrasp), the share the simulation also held.
@@ -133,8 +183,39 @@ std::pair<double, double> WilsonInterval95(int successes, int n) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
+std::pair<double, double> MeanInterval95(const std::vector<double>& values) {
+  const size_t n = values.size();
+  if (n < 2)
+    return {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::quiet_NaN()};
+  // t(0.975, df) for df = 1..30 (Fisher & Yates' table, to 9 digits).
+  constexpr double kT975[] = {12.706204736, 4.302652730, 3.182446305, 2.776445105, 2.570581836,
+                              2.446911851,  2.364624252, 2.306004135, 2.262157163, 2.228138852,
+                              2.200985160,  2.178812830, 2.160368656, 2.144786688, 2.131449546,
+                              2.119905299,  2.109815578, 2.100922040, 2.093024054, 2.085963447,
+                              2.079613845,  2.073873068, 2.068657610, 2.063898562, 2.059538553,
+                              2.055529439,  2.051830516, 2.048407142, 2.045229642, 2.042272456};
+  const double df = static_cast<double>(n - 1);
+  double t = 0;
+  if (n - 1 <= std::size(kT975)) {
+    t = kT975[n - 2];
+  } else {
+    constexpr double z = 1.959963984540054;
+    const double z3 = z * z * z, z5 = z3 * z * z, z7 = z5 * z * z;
+    t = z + (z3 + z) / (4 * df) + (5 * z5 + 16 * z3 + 3 * z) / (96 * df * df) +
+        (3 * z7 + 19 * z5 + 17 * z3 - 15 * z) / (384 * df * df * df);
+  }
+  double sum = 0;
+  for (double x : values) sum += x;
+  const double mean = sum / static_cast<double>(n);
+  double squares = 0;
+  for (double x : values) squares += (x - mean) * (x - mean);
+  const double half = t * std::sqrt(squares / df / static_cast<double>(n));
+  return {mean - half, mean + half};
+}
+
 nlohmann::ordered_json Summarize(const std::vector<TrialRecord>& records, const SummaryMeta& meta,
-                                 const std::vector<std::string>& group_by) {
+                                 const std::vector<std::string>& group_by,
+                                 const std::vector<Rating>& ratings) {
   const std::vector<std::string TrialRecord::*> members = ResolveGroupBy(group_by);
   std::vector<const TrialRecord*> sorted;
   for (const TrialRecord& r : records) sorted.push_back(&r);
@@ -153,8 +234,29 @@ nlohmann::ordered_json Summarize(const std::vector<TrialRecord>& records, const 
   summary["suite"] = meta.suite;
   summary["git"] = meta.git;
   summary["config_hash"] = meta.config_hash;
+  summary["intent_alpha"] = AlphaValue(IntentAgreement(ratings));
+  summary["pia_human_alpha"] = AlphaValue(PartAgreement(ratings));
+
+  // Ratings in (trial, rater, item) order, so that sums do not depend on `ratings`' order.
+  std::vector<const Rating*> sorted_ratings;
+  for (const Rating& r : ratings) sorted_ratings.push_back(&r);
+  std::stable_sort(
+      sorted_ratings.begin(), sorted_ratings.end(), [](const Rating* a, const Rating* b) {
+        return std::tie(a->trial_id, a->rater, a->item) < std::tie(b->trial_id, b->rater, b->item);
+      });
+  std::map<std::string, TrialRatings> by_trial;
+  for (const Rating* r : sorted_ratings) {
+    TrialRatings& t = by_trial[r->trial_id];
+    if (r->intent) t.intents.push_back(*r->intent);
+    if (r->part_correct) {
+      ++t.part_answers;
+      t.part_yes += *r->part_correct;
+    }
+  }
   summary["rows"] = Json::array();
-  for (const auto& [key, trials] : groups) summary["rows"].push_back(Row(group_by, key, trials));
+  for (const auto& [key, trials] : groups) {
+    summary["rows"].push_back(Row(group_by, key, trials, by_trial));
+  }
   return summary;
 }
 

@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "results/rating.h"
 #include "results/trial_record.h"
 
 namespace gd::results {
@@ -13,6 +14,12 @@ namespace gd::results {
 // the 0.975 normal quantile), as fractions clamped to [0, 1]. n = 0 gives
 // {NaN, NaN}. Throws ResultsError unless 0 <= successes <= n.
 std::pair<double, double> WilsonInterval95(int successes, int n);
+
+// Student's t interval for the mean of `values` at 95 %: mean ± t(0.975, n−1)
+// · s / √n (s the sample standard deviation), the quantile from a table for
+// n − 1 ≤ 30 and the Cornish–Fisher expansion beyond (error < 1e-6). Fewer
+// than two values give {NaN, NaN}.
+std::pair<double, double> MeanInterval95(const std::vector<double>& values);
 
 // The run-level fields of summary.json; from the store's meta keys of the same names.
 struct SummaryMeta {
@@ -25,7 +32,12 @@ struct SummaryMeta {
 const std::vector<std::string>& DefaultGroupBy();
 
 // summary.json (design: "Output directory"):
-//   {"schema": 1, "suite", "git", "config_hash", "rows": [...]}
+//   {"schema": 1, "suite", "git", "config_hash", "intent_alpha", "pia_human_alpha",
+//    "rows": [...]}
+// intent_alpha is Krippendorff's alpha (ordinal) of the `ratings`' intent over
+// all items (units = items, one value per rater), pia_human_alpha the same
+// (nominal) of part_correct; null when there are no ratings or alpha is
+// undefined (see KrippendorffAlpha).
 // One row per distinct value of the `group_by` keys (any of benchmark, split,
 // hand, method, variant, demos, object, task), rows sorted by those values in
 // that order. Fields of a row, in this order:
@@ -35,8 +47,19 @@ const std::vector<std::string>& DefaultGroupBy();
 //   success             mean of metrics["success"] over the non-error trials that
 //                       have it (each 0 or 1, so a failed grasp counts 0), null if none;
 //   success_ci95        [lo, hi], Wilson's 95 % interval over the same trials, null if none;
-//   pia, intent         means over the trials that have them (pia a fraction,
-//                       intent a 1-5 rating), null if none: never 0 for "not measured";
+//   pia                 mean over the trials that have it (a fraction), null if none:
+//                       never 0 for "not measured";
+//   intent              mean over the group's trials that have an intent value, null
+//                       if none. A trial's value is the mean of its human ratings
+//                       (`ratings`, the survey) when it has any, else its metrics["intent"].
+//                       So this is a mean of per-trial means: each trial weighs the
+//                       same however many raters saw it;
+//   intent_ci95         [lo, hi], MeanInterval95 over the same per-trial values clamped
+//                       to [1, 5], null for fewer than two;
+//   pia_human           the fraction of the group's part_correct answers that are yes,
+//                       pooled over ratings (a proportion of binary judgements), null
+//                       if none;
+//   pia_human_ci95      [lo, hi], Wilson's 95 % interval over those answers, null if none;
 //   penetration_max_mm  mean over the trials that have it, null if none;
 //   seconds_per_trial   mean of timings["total"] over the trials that have it, null if none;
 //   outcomes            {outcome: count}, the status name standing in for an empty outcome.
@@ -46,7 +69,8 @@ const std::vector<std::string>& DefaultGroupBy();
 // Throws ResultsError for an unknown or repeated group_by key or a success
 // metric other than 0 or 1 (naming the trial).
 nlohmann::ordered_json Summarize(const std::vector<TrialRecord>& records, const SummaryMeta& meta,
-                                 const std::vector<std::string>& group_by = DefaultGroupBy());
+                                 const std::vector<std::string>& group_by = DefaultGroupBy(),
+                                 const std::vector<Rating>& ratings = {});
 
 // `summary` without seconds_per_trial, the one field that differs between
 // otherwise equal runs; for comparing summaries.

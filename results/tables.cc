@@ -58,9 +58,12 @@ struct Grid {
   std::set<Column> columns;
   std::set<std::string> benchmarks;
   std::map<std::vector<std::string>, Line> lines;  // by the row's other grouping keys
+  // A "Human PIA" column once a survey was ingested (some row has pia_human).
+  bool human_pia = false;
 
   explicit Grid(const Json& rows) {
     for (const Json& row : rows) {
+      human_pia = human_pia || !Value(row, "pia_human").is_null();
       const Column column{Field(row, "benchmark"), Field(row, "split")};
       std::vector<std::string> identity;
       for (const std::string& key : GroupKeys(row)) {
@@ -80,12 +83,19 @@ struct Grid {
   }
   // One column group without a name needs no group header.
   bool Unnamed() const { return columns.size() == 1 && Title(*columns.begin()).empty(); }
+
+  std::vector<std::string> Metrics() const {
+    std::vector<std::string> metrics = {"Success", "PIA", "Intent"};
+    if (human_pia) metrics.push_back("Human PIA");
+    return metrics;
+  }
 };
 
-// The three cells of a (method, split): Success, PIA, Intent; `dash` (the
-// format's en dash) for null and between the interval's bounds.
-std::vector<std::string> Cells(const Json* row, std::string_view dash) {
-  std::vector<std::string> cells(3, std::string(dash));
+// The cells of a (method, split): Success, PIA, Intent (with its interval once
+// rated by humans), and Human PIA when `human_pia`; `dash` (the format's en
+// dash) for null and between the interval's bounds.
+std::vector<std::string> Cells(const Json* row, std::string_view dash, bool human_pia) {
+  std::vector<std::string> cells(human_pia ? 4 : 3, std::string(dash));
   if (!row) return cells;
   auto percent = [](const Json& v) { return fmt::format("{:.1f}", 100 * v.get<double>()); };
   const Json success = Value(*row, "success"), ci = Value(*row, "success_ci95"),
@@ -96,7 +106,16 @@ std::vector<std::string> Cells(const Json* row, std::string_view dash) {
                                                : percent(success);
   }
   if (!pia.is_null()) cells[1] = percent(pia);
-  if (!intent.is_null()) cells[2] = fmt::format("{:.2f}", intent.get<double>());
+  if (!intent.is_null()) {
+    const Json intent_ci = Value(*row, "intent_ci95");
+    cells[2] = intent_ci.is_array() && intent_ci.size() == 2
+                   ? fmt::format("{:.2f} ({:.2f}{}{:.2f})", intent.get<double>(),
+                                 intent_ci[0].get<double>(), dash, intent_ci[1].get<double>())
+                   : fmt::format("{:.2f}", intent.get<double>());
+  }
+  if (human_pia && !Value(*row, "pia_human").is_null()) {
+    cells[3] = percent(Value(*row, "pia_human"));
+  }
   return cells;
 }
 
@@ -140,7 +159,7 @@ std::string Markdown(const Grid& grid) {
   std::string header = "| Method |", rule = "| :--- |";
   for (const Column& column : grid.columns) {
     const std::string title = EscapeMarkdown(grid.Title(column));
-    for (const char* metric : {"Success", "PIA", "Intent"}) {
+    for (const std::string& metric : grid.Metrics()) {
       header +=
           title.empty() ? fmt::format(" {} |", metric) : fmt::format(" {} ({}) |", metric, title);
       rule += " ---: |";
@@ -151,7 +170,8 @@ std::string Markdown(const Grid& grid) {
     out += "| " + EscapeMarkdown(line.label) + " |";
     for (const Column& column : grid.columns) {
       const auto it = line.cells.find(column);
-      for (const std::string& cell : Cells(it == line.cells.end() ? nullptr : it->second, "–")) {
+      for (const std::string& cell :
+           Cells(it == line.cells.end() ? nullptr : it->second, "–", grid.human_pia)) {
         out += " " + cell + " |";
       }
     }
@@ -162,26 +182,32 @@ std::string Markdown(const Grid& grid) {
 
 std::string Latex(const Grid& grid) {
   std::string spec = "l";
-  for (size_t i = 0; i < grid.columns.size(); ++i) spec += "ccc";
+  const size_t width = grid.Metrics().size();
+  for (size_t i = 0; i < grid.columns.size(); ++i) spec += std::string(width, 'c');
   std::string out = "\\begin{tabular}{" + spec + "}\n\\toprule\n";
   if (!grid.Unnamed()) {
     std::string groups, rules;
     int first = 2;
     for (const Column& column : grid.columns) {
-      groups += fmt::format(" & \\multicolumn{{3}}{{c}}{{{}}}", EscapeLatex(grid.Title(column)));
-      rules += fmt::format("{}\\cmidrule(lr){{{}-{}}}", rules.empty() ? "" : " ", first, first + 2);
-      first += 3;
+      groups +=
+          fmt::format(" & \\multicolumn{{{}}}{{c}}{{{}}}", width, EscapeLatex(grid.Title(column)));
+      rules += fmt::format("{}\\cmidrule(lr){{{}-{}}}", rules.empty() ? "" : " ", first,
+                           first + width - 1);
+      first += static_cast<int>(width);
     }
     out += groups + " \\\\\n" + rules + "\n";
   }
   out += "Method";
-  for (size_t i = 0; i < grid.columns.size(); ++i) out += " & Success & PIA & Intent";
+  for (size_t i = 0; i < grid.columns.size(); ++i) {
+    for (const std::string& metric : grid.Metrics()) out += " & " + metric;
+  }
   out += " \\\\\n\\midrule\n";
   for (const auto& [identity, line] : grid.lines) {
     out += EscapeLatex(line.label);
     for (const Column& column : grid.columns) {
       const auto it = line.cells.find(column);
-      for (const std::string& cell : Cells(it == line.cells.end() ? nullptr : it->second, "--")) {
+      for (const std::string& cell :
+           Cells(it == line.cells.end() ? nullptr : it->second, "--", grid.human_pia)) {
         out += " & " + cell;
       }
     }
@@ -201,8 +227,10 @@ std::string Csv(const Json& rows) {
   const std::vector<std::string> keys =
       rows.empty() ? std::vector<std::string>() : GroupKeys(rows[0]);
   std::vector<std::string> header = keys;
-  for (const char* name : {"n", "n_failed", "success", "success_ci95_lo", "success_ci95_hi", "pia",
-                           "intent", "penetration_max_mm", "physics_success"}) {
+  for (const char* name :
+       {"n", "n_failed", "success", "success_ci95_lo", "success_ci95_hi", "pia", "intent",
+        "penetration_max_mm", "physics_success", "intent_ci95_lo", "intent_ci95_hi", "pia_human",
+        "pia_human_ci95_lo", "pia_human_ci95_hi"}) {
     header.push_back(name);
   }
   std::string out = fmt::format("{}\n", fmt::join(header, ","));
@@ -210,12 +238,16 @@ std::string Csv(const Json& rows) {
   for (const Json& row : rows) {
     std::vector<std::string> fields;
     for (const std::string& key : keys) fields.push_back(CsvField(Field(row, key)));
-    const Json ci = Value(row, "success_ci95");
-    const bool has_ci = ci.is_array() && ci.size() == 2;
+    auto bound = [&](const std::string& key, int i) {
+      const Json ci = Value(row, key);
+      return ci.is_array() && ci.size() == 2 ? ci[i] : Json(nullptr);
+    };
     for (const Json& v :
-         {Value(row, "n"), Value(row, "n_failed"), Value(row, "success"),
-          has_ci ? ci[0] : Json(nullptr), has_ci ? ci[1] : Json(nullptr), Value(row, "pia"),
-          Value(row, "intent"), Value(row, "penetration_max_mm"), Value(row, "physics_success")}) {
+         {Value(row, "n"), Value(row, "n_failed"), Value(row, "success"), bound("success_ci95", 0),
+          bound("success_ci95", 1), Value(row, "pia"), Value(row, "intent"),
+          Value(row, "penetration_max_mm"), Value(row, "physics_success"), bound("intent_ci95", 0),
+          bound("intent_ci95", 1), Value(row, "pia_human"), bound("pia_human_ci95", 0),
+          bound("pia_human_ci95", 1)}) {
       fields.push_back(number(v));
     }
     out += fmt::format("{}\n", fmt::join(fields, ","));

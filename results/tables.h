@@ -16,13 +16,17 @@ TableFormat ParseTableFormat(std::string_view text);
 //    from the row's grouping keys other than benchmark and split (variant left
 //    out when "full" or empty, other keys when empty); for each split (prefixed
 //    "benchmark/" when there are several benchmarks) the columns Success, PIA,
-//    Intent. Success and PIA are percentages with one decimal, Success with its
-//    95 % interval, "71.3 (65.0–76.0)"; Intent is the 1-5 mean with two
-//    decimals; a null or missing value is "–" ("--" in LaTeX). LaTeX is a
-//    booktabs tabular with one \cmidrule per split.
+//    Intent, and Human PIA when some row has pia_human (a survey was ingested).
+//    Success, PIA and Human PIA are percentages with one decimal, Success with
+//    its 95 % interval, "71.3 (65.0–76.0)"; Intent is the 1-5 mean with two
+//    decimals, with its interval when the row has intent_ci95; a null or
+//    missing value is "–" ("--" in LaTeX). LaTeX is a booktabs tabular with
+//    one \cmidrule per split.
 //  - csv: a header line, then one line per summary row: its grouping keys, n,
 //    n_failed, success, success_ci95_lo, success_ci95_hi, pia, intent,
-//    penetration_max_mm as plain numbers (fractions), empty for null.
+//    penetration_max_mm, physics_success, intent_ci95_lo, intent_ci95_hi,
+//    pia_human, pia_human_ci95_lo, pia_human_ci95_hi as plain numbers
+//    (fractions), empty for null.
 //  - json: the rows array.
 // No format shows seconds_per_trial, so tables of equal runs are equal text.
 // Throws ResultsError when `summary` has no rows array.

@@ -102,22 +102,27 @@ TEST(Summarize, EveryFieldAsComputedByHand) {
   const nlohmann::ordered_json summary = Summarize(Records(), kMeta);
   EXPECT_EQ(
       summary.dump(),
-      R"({"schema":1,"suite":"mini","git":"abc123","config_hash":"cfg42","rows":[)"
+      R"({"schema":1,"suite":"mini","git":"abc123","config_hash":"cfg42","intent_alpha":null,)"
+      R"("pia_human_alpha":null,"rows":[)"
       // n=4, n_failed=1; success 2/3 over t1, t2, t4; Wilson(2, 3) = 0.2076596..,
       // 0.9385081..; pia (1+0)/2; penetration (1.5+2.5)/2; seconds (0.2+0.4+0.3+0.1)/4.
       R"({"benchmark":"dexgraspnet","split":"seen","hand":"shadow","method":"graspdreamer",)"
       R"("variant":"full","demos":"","n":4,"n_failed":1,"success":0.666667,)"
-      R"("success_ci95":[0.20766,0.938508],"pia":0.5,"intent":null,)"
+      R"("success_ci95":[0.20766,0.938508],"pia":0.5,"intent":null,"intent_ci95":null,)"
+      R"("pia_human":null,"pia_human_ci95":null,)"
       R"("penetration_max_mm":2.0,"seconds_per_trial":0.25,)"
       R"("physics_success":null,"outcomes":{"diverged":1,"held":1,"slipped":1,"success":1}},)"
-      // success 1/2, Wilson(1, 2) = 0.0945312.., 0.9054688..; intent (4+3)/2.
+      // success 1/2, Wilson(1, 2) = 0.0945312.., 0.9054688..; intent (4+3)/2, its t
+      // interval 3.5 ± 12.706 · 0.5 clamped to the scale [1, 5].
       R"({"benchmark":"dexgraspnet","split":"seen","hand":"shadow","method":"graspdreamer",)"
       R"("variant":"hand_opt=off","demos":"","n":2,"n_failed":0,"success":0.5,)"
-      R"("success_ci95":[0.0945312,0.905469],"pia":null,"intent":3.5,)"
+      R"("success_ci95":[0.0945312,0.905469],"pia":null,"intent":3.5,"intent_ci95":[1.0,5.0],)"
+      R"("pia_human":null,"pia_human_ci95":null,)"
       R"("penetration_max_mm":null,"seconds_per_trial":null,"physics_success":null,"outcomes":{"dropped":1,"held":1}},)"
       R"({"benchmark":"dexgraspnet","split":"unseen","hand":"shadow","method":"graspdreamer",)"
       R"("variant":"full","demos":"","n":1,"n_failed":1,"success":null,"success_ci95":null,)"
-      R"("pia":null,"intent":null,"penetration_max_mm":null,"seconds_per_trial":null,)"
+      R"("pia":null,"intent":null,"intent_ci95":null,"pia_human":null,"pia_human_ci95":null,)"
+      R"("penetration_max_mm":null,"seconds_per_trial":null,)"
       R"("physics_success":null,"outcomes":{"timeout":1}}]})");
 }
 

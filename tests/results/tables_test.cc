@@ -76,10 +76,11 @@ TEST(FormatTable, Latex) {
 TEST(FormatTable, Csv) {
   EXPECT_EQ(FormatTable(SmallSummary(), TableFormat::kCsv),
             "benchmark,split,hand,method,variant,demos,n,n_failed,success,success_ci95_lo,"
-            "success_ci95_hi,pia,intent,penetration_max_mm,physics_success\n"
-            "dexgraspnet,seen,shadow,graspdreamer,full,,10,1,0.713,0.65,0.76,0.85,,1.2,\n"
-            "dexgraspnet,seen,shadow,graspdreamer,hand_opt=off,veo_2,10,1,,,,0.1,4.0,,\n"
-            "dexgraspnet,unseen,shadow,graspdreamer,full,,10,1,0.5,0.4,0.6,,3.456,0.25,\n");
+            "success_ci95_hi,pia,intent,penetration_max_mm,physics_success,intent_ci95_lo,"
+            "intent_ci95_hi,pia_human,pia_human_ci95_lo,pia_human_ci95_hi\n"
+            "dexgraspnet,seen,shadow,graspdreamer,full,,10,1,0.713,0.65,0.76,0.85,,1.2,,,,,,\n"
+            "dexgraspnet,seen,shadow,graspdreamer,hand_opt=off,veo_2,10,1,,,,0.1,4.0,,,,,,,\n"
+            "dexgraspnet,unseen,shadow,graspdreamer,full,,10,1,0.5,0.4,0.6,,3.456,0.25,,,,,,\n");
 }
 
 TEST(FormatTable, JsonIsTheRowsArray) {
