@@ -17,6 +17,7 @@
 #include "assets/part_regions.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
+#include "harness/cli/survey_command.h"
 #include "harness/demo_generation.h"
 #include "harness/inspect.h"
 #include "harness/runner.h"
@@ -426,6 +427,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   demo_generate->add_option("--out", generate_out, "Where the accepted bundle goes")->required();
 
+  const gd::cli::SurveyCommands survey(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -476,6 +478,7 @@ int main(int argc, char** argv) {
       return Run(gd::harness::ParseSuite(yaml, "gdbench eval", fs::current_path(), overrides),
                  run_options);
     }
+    if (survey.parsed()) return survey.Run();
     if (report->parsed()) {
       const auto summary = group_by.empty() ? gd::results::SummarizeRun(report_dir)
                                             : gd::results::SummarizeRun(report_dir, group_by);
