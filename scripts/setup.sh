@@ -13,7 +13,12 @@ packages=(
   libtinyxml2-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libsqlite3-dev libtbb-dev libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  chromium
 )
+# The survey's browser test drives Chromium from Node (playwright-core, which
+# the build installs with npm). Node may come from elsewhere (e.g. NodeSource):
+# take Debian's only when there is none.
+command -v node >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
