@@ -1,5 +1,7 @@
 #include "retarget/contact_refinement.h"
 
+#include "assets/scene.h"
+
 #include <chrono>
 #include <limits>
 #include <nlopt.hpp>
@@ -8,45 +10,6 @@ namespace gd::retarget {
 namespace {
 
 using Eigen::Vector3d;
-
-// Points on the hand's collision geoms (mesh vertices, or the box/sphere/
-// capsule surface), at most `per_geom` each, as HandPoints.
-std::vector<HandPoint> SurfaceSamples(const mjModel* m, int per_geom) {
-  std::vector<HandPoint> out;
-  for (int g = 0; g < m->ngeom; ++g) {
-    if (m->geom_contype[g] == 0 && m->geom_conaffinity[g] == 0) continue;
-    const int body = m->geom_bodyid[g];
-    if (body == 0) continue;
-    const Eigen::Map<const Eigen::Vector3d> pos(m->geom_pos + 3 * g);
-    const Eigen::Quaterniond quat(m->geom_quat[4 * g], m->geom_quat[4 * g + 1], m->geom_quat[4 * g + 2],
-                                  m->geom_quat[4 * g + 3]);
-    std::vector<Vector3d> local;
-    const double* size = m->geom_size + 3 * g;
-    if (m->geom_type[g] == mjGEOM_MESH && m->geom_dataid[g] >= 0) {
-      const int mesh = m->geom_dataid[g];
-      const int n = m->mesh_vertnum[mesh];
-      const int step = std::max(1, n / per_geom);
-      for (int v = 0; v < n; v += step) {
-        const float* p = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
-        local.emplace_back(p[0], p[1], p[2]);
-      }
-    } else {
-      // Box corners and face centres, or a sphere/capsule's axis ends pushed out by the radius.
-      for (int sx = -1; sx <= 1; ++sx)
-        for (int sy = -1; sy <= 1; ++sy)
-          for (int sz = -1; sz <= 1; ++sz) {
-            if (m->geom_type[g] == mjGEOM_BOX) {
-              local.emplace_back(sx * size[0], sy * size[1], sz * size[2]);
-            } else if (std::abs(sx) + std::abs(sy) + std::abs(sz) == 1) {
-              const double half = m->geom_type[g] == mjGEOM_SPHERE ? 0 : size[1];
-              local.emplace_back(sx * size[0], sy * size[0], sz * (size[0] + half));
-            }
-          }
-    }
-    for (const Vector3d& p : local) out.push_back({body, pos + quat * p});
-  }
-  return out;
-}
 
 Eigen::Isometry3d WristCorrection(const double* z, const Vector3d& centre) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -59,13 +22,14 @@ Eigen::Isometry3d WristCorrection(const double* z, const Vector3d& centre) {
 struct Refinement {
   const ContactRefinementOptions* options;
   HandKinematics* kinematics;
-  const ConvexObject* object;
+  PenetrationQuery* penetration;
   const std::vector<ContactTarget>* targets;
-  std::vector<HandPoint> tips, samples;
+  std::vector<HandPoint> tips;
   std::vector<double> x_retargeted;
   Eigen::Isometry3d X_OR_retargeted, X_OR;
   Vector3d centre;
-  std::vector<Vector3d> tips_R, samples_R;  // at the current joints, for the wrist step
+  std::vector<Vector3d> tips_R;  // at the current joints, for the wrist step
+  std::vector<double> q_current;
   int evaluations = 0;
 
   double JointObjective(const double* x, double* gradient) {
@@ -86,17 +50,11 @@ struct Refinement {
         d_dq += (2 / nt) * e.transpose() * R * J;
       }
     }
-    const double ns = static_cast<double>(samples.size());
-    for (const HandPoint& s : samples) {
-      Vector3d n;
-      const double depth = object->Depth(X_OR * kinematics->Position(s), &n);
-      if (depth <= 0) continue;
-      value += options->penetration_weight * depth * depth / ns;
-      if (gradient) {
-        kinematics->Jacobian(s, J);
-        d_dq += (2 * options->penetration_weight * depth / ns) * (-n.transpose()) * R * J;
-      }
-    }
+    Eigen::RowVectorXd d_penetration;
+    double deepest = 0;
+    value += options->penetration_weight *
+             penetration->SumSquares(X_OR, q, &deepest, gradient ? &d_penetration : nullptr);
+    if (gradient) d_dq += options->penetration_weight * d_penetration;
     for (size_t k = 0; k < nx; ++k) {
       const double d = x[k] - x_retargeted[k];
       value += options->joint_deviation * d * d;
@@ -115,10 +73,8 @@ struct Refinement {
     double value = 0;
     for (size_t i = 0; i < tips_R.size(); ++i)
       value += (X * tips_R[i] - (*targets)[i].p_O).squaredNorm() / static_cast<double>(tips_R.size());
-    for (const Vector3d& p : samples_R) {
-      const double depth = object->Depth(X * p);
-      if (depth > 0) value += options->penetration_weight * depth * depth / static_cast<double>(samples_R.size());
-    }
+    double deepest = 0;
+    value += options->penetration_weight * penetration->SumSquares(X, q_current, &deepest);
     // Deviation from the retargeted wrist: its move at the targets' centre and its turn.
     const Eigen::Isometry3d D = X * X_OR_retargeted.inverse();
     const double turn = Eigen::AngleAxisd(D.linear()).angle();
@@ -128,9 +84,8 @@ struct Refinement {
   }
 
   double Deepest(const std::vector<double>& q, const Eigen::Isometry3d& X) {
-    kinematics->SetJoints(q);
     double deepest = 0;
-    for (const HandPoint& s : samples) deepest = std::max(deepest, object->Depth(X * kinematics->Position(s)));
+    penetration->SumSquares(X, q, &deepest);
     return deepest;
   }
 };
@@ -138,14 +93,14 @@ struct Refinement {
 }  // namespace
 
 ContactRefinementResult RefineContacts(const ContactRefinementOptions& options, HandKinematics& kinematics,
-                                       const ConvexObject& object, const Eigen::Isometry3d& X_OR,
+                                       PenetrationQuery& penetration, const Eigen::Isometry3d& X_OR,
                                        const std::vector<double>& q, const std::vector<ContactTarget>& targets) {
   const auto start = std::chrono::steady_clock::now();
   ContactRefinementResult result;
   result.X_OR = X_OR;
   result.q = q;
-  Refinement r{&options, &kinematics, &object, &targets, {}, SurfaceSamples(kinematics.model(), options.samples_per_geom),
-               kinematics.Independent(q), X_OR, X_OR, Vector3d::Zero(), {}, {}, 0};
+  Refinement r{&options, &kinematics, &penetration, &targets, {}, kinematics.Independent(q),
+               X_OR, X_OR, Vector3d::Zero(), {}, q, 0};
   for (const ContactTarget& t : targets) {
     r.tips.push_back(t.point);
     r.centre += t.p_O / static_cast<double>(targets.size());
@@ -191,9 +146,8 @@ ContactRefinementResult RefineContacts(const ContactRefinementOptions& options, 
     const std::vector<double> qq = kinematics.Expand(x.data());
     kinematics.SetJoints(qq);
     r.tips_R.clear();
-    r.samples_R.clear();
     for (const HandPoint& t : r.tips) r.tips_R.push_back(kinematics.Position(t));
-    for (const HandPoint& s : r.samples) r.samples_R.push_back(kinematics.Position(s));
+    r.q_current = qq;
     std::vector<double> z(6, 0.0);
     nlopt::opt wrist(nlopt::LN_BOBYQA, 6);
     wrist.set_lower_bounds(std::vector<double>{-0.05, -0.05, -0.05, -0.5, -0.5, -0.5});
@@ -220,6 +174,67 @@ ContactRefinementResult RefineContacts(const ContactRefinementOptions& options, 
   result.evaluations = r.evaluations;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
+}
+
+struct PenetrationQuery::Impl {
+  std::shared_ptr<const assets::CompiledScene> scene;
+  assets::DataPtr data;
+  std::vector<bool> is_hand_geom;
+  std::vector<double> jac;
+};
+
+PenetrationQuery::PenetrationQuery(const assets::HandModel& hand, const std::vector<assets::TriangleMesh>& pieces_O)
+    : impl_(std::make_unique<Impl>()) {
+  assets::SceneObject object;
+  object.name = "target";
+  object.pieces = pieces_O;
+  assets::SceneOptions options;
+  options.mount = assets::HandMount::kFree;
+  options.position_actuators = false;
+  options.object_free = false;
+  options.nconmax = 1000;
+  impl_->scene = assets::CompileScene(hand, object, options);
+  const mjModel* m = impl_->scene->model.get();
+  impl_->data.reset(mj_makeData(m));
+  impl_->is_hand_geom.assign(m->ngeom, false);
+  for (int g : impl_->scene->layout.hand_geoms) impl_->is_hand_geom[g] = true;
+  impl_->jac.resize(3 * m->nv);
+}
+
+PenetrationQuery::~PenetrationQuery() = default;
+
+double PenetrationQuery::SumSquares(const Eigen::Isometry3d& X_OR, const std::vector<double>& q, double* deepest,
+                                    Eigen::RowVectorXd* gradient) {
+  const mjModel* m = impl_->scene->model.get();
+  mjData* d = impl_->data.get();
+  assets::SetHandState(*impl_->scene, {X_OR, q}, d);
+  mj_collision(m, d);
+  const assets::SceneLayout& layout = impl_->scene->layout;
+  if (gradient) {
+    gradient->setZero(q.size());
+    mj_comPos(m, d);  // mj_jac reads cdof
+  }
+  double sum = 0;
+  *deepest = 0;
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    if (c.dist >= 0 || impl_->is_hand_geom[c.geom1] == impl_->is_hand_geom[c.geom2]) continue;
+    const double depth = -c.dist;
+    sum += depth * depth;
+    *deepest = std::max(*deepest, depth);
+    if (!gradient) continue;
+    // The normal points from geom1 to geom2: into the object when the hand is geom1.
+    const bool hand_first = impl_->is_hand_geom[c.geom1];
+    const Eigen::Vector3d n = (hand_first ? 1.0 : -1.0) * Eigen::Vector3d(c.frame[0], c.frame[1], c.frame[2]);
+    const int body = m->geom_bodyid[hand_first ? c.geom1 : c.geom2];
+    mj_jac(m, d, impl_->jac.data(), nullptr, c.pos, body);
+    for (size_t j = 0; j < q.size(); ++j) {
+      const int dof = layout.hand_joint_dof[j];
+      const double along = n.x() * impl_->jac[dof] + n.y() * impl_->jac[m->nv + dof] + n.z() * impl_->jac[2 * m->nv + dof];
+      (*gradient)[j] += 2 * depth * along;
+    }
+  }
+  return sum;
 }
 
 AntipodalResult RefineAntipodal(const AntipodalOptions& options, const ConvexObject& object,

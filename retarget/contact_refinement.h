@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,9 +14,27 @@ struct ContactRefinementOptions {
   int rounds = 4;                  // joint step, then wrist step, this many times
   double joint_deviation = 1e-4;   // μ_q of μ_q ‖x − x_retargeted‖² (per rad²)
   double wrist_deviation = 1e-2;   // μ_X of μ_X (‖v‖² + (r ω)²), r = 5 cm
-  double penetration_weight = 1e3; // κ of κ · mean over sample points of depth²
-  int samples_per_geom = 24;       // hand surface points per geom, for penetration
+  double penetration_weight = 1e3; // κ of κ Σ_contacts depth² (m⁻² per m²)
   int joint_evaluations = 150, wrist_evaluations = 200;
+};
+
+// The hand and the object's convex pieces in one MuJoCo scene (the object
+// fixed at O), for exact penetration depths: MuJoCo collides every hand geom
+// with every piece's hull, as the simulation will.
+class PenetrationQuery {
+ public:
+  PenetrationQuery(const assets::HandModel& hand, const std::vector<assets::TriangleMesh>& pieces_O);
+  ~PenetrationQuery();
+
+  // Σ over hand-object contacts of depth² (m²) at (X_OR, q), the deepest
+  // (m, ≥ 0) and, when asked, the gradient of the sum w.r.t. the joints
+  // (full q, HandModel::joints order).
+  double SumSquares(const Eigen::Isometry3d& X_OR, const std::vector<double>& q, double* deepest,
+                    Eigen::RowVectorXd* gradient = nullptr);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
 };
 
 // A hand point (a fingertip, or the palm: G's origin) to put on a point in O.
@@ -28,7 +47,7 @@ struct ContactRefinementResult {
   Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
   std::vector<double> q;
   std::vector<double> distance_before, distance_after;  // per target, m
-  double penetration_before = 0, penetration_after = 0; // deepest sample point, m
+  double penetration_before = 0, penetration_after = 0; // deepest contact, m
   int evaluations = 0;
   double seconds = 0;
 };
@@ -38,9 +57,9 @@ struct ContactRefinementResult {
 // SLSQP step over the joints (analytic gradients) with a BOBYQA step over a
 // rigid wrist correction about the targets' centroid, each minimising
 //   mean_i ‖p_i − c_i‖² + deviation from the retargeted (q, X_OR)
-//   + κ · mean over hand surface points of their depth inside the object².
+//   + κ · Σ over hand-object contacts of their depth².
 ContactRefinementResult RefineContacts(const ContactRefinementOptions& options,
-                                       HandKinematics& kinematics, const ConvexObject& object,
+                                       HandKinematics& kinematics, PenetrationQuery& penetration,
                                        const Eigen::Isometry3d& X_OR, const std::vector<double>& q,
                                        const std::vector<ContactTarget>& targets);
 

@@ -351,8 +351,9 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
     if (targets.empty()) {
       contact.note = "no human fingertip in the task region";
     } else {
+      PenetrationQuery penetration(hand, input.pieces_O);
       const ContactRefinementResult refined =
-          RefineContacts(options.contact_refinement, kinematics, object, X_OR, q_grasp, targets);
+          RefineContacts(options.contact_refinement, kinematics, penetration, X_OR, q_grasp, targets);
       contact.ran = true;
       double before = 0, after = 0;
       for (size_t i = 0; i < targets.size(); ++i) {

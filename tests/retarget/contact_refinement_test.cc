@@ -69,7 +69,6 @@ TEST(ContactRefinementTest, LandsFingertipsOnTargetsWithoutPenetrating) {
     blocks.push_back(Box(X_OB, {0.01, 0.015, 0.015}));
     targets.push_back({tip, p});
   }
-  const ConvexObject object(blocks, {"part", "part"});
   ASSERT_LT(MujocoPenetration(hand, blocks, Eigen::Isometry3d::Identity(), q_true), 0.0005);
 
   // Start off the answer: two joints of each finger and the wrist.
@@ -79,7 +78,8 @@ TEST(ContactRefinementTest, LandsFingertipsOnTargetsWithoutPenetrating) {
   X_start.translation() = Eigen::Vector3d(0.006, -0.004, 0.005);
   X_start.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
 
-  const ContactRefinementResult r = RefineContacts({}, kinematics, object, X_start, q_start, targets);
+  PenetrationQuery penetration(hand, blocks);
+  const ContactRefinementResult r = RefineContacts({}, kinematics, penetration, X_start, q_start, targets);
   ASSERT_EQ(r.distance_after.size(), 2u);
   EXPECT_GT(r.distance_before[0] + r.distance_before[1], 0.01);
   EXPECT_LT(r.distance_after[0], 0.002);
