@@ -21,6 +21,7 @@
 #include "benchmarks/mini/mini_taskgrasp.h"
 #include "harness/heuristic_grasp.h"
 #include "harness/progress.h"
+#include "harness/trial_render.h"
 #include "metrics/cloud_grasp.h"
 #include "metrics/success_protocol.h"
 #include "metrics/taskgrasp_protocol.h"
@@ -345,7 +346,7 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
 }
 
 results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialContext& context,
-                              DataPool& pool) {
+                              DataPool& pool, const fs::path& render_out = {}) {
   const Clock::time_point start = Clock::now();
   const BenchmarkSpec& benchmark = suite.benchmarks[trial.benchmark];
   const MethodSpec& method = suite.methods[trial.method];
@@ -405,6 +406,10 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     const SceneEntry scene = context.Scene(trial.hand, trial.benchmark, trial.object, scale);
     assets::DataPtr& data = pool[scene.scene.get()];
     if (!data) data.reset(mj_makeData(scene.scene->model.get()));
+    // [render hook 1/2] the protocol's states for a video (harness/trial_render.h)
+    SimulationRecorder recorder(scene.scene->model.get(), suite.render.video_fps);
+    if (suite.render.enabled && suite.render.video)
+      grasp.on_step = [&recorder](const mjData& d) { recorder.OnStep(d); };
     const metrics::SuccessResult result = metrics::EvaluateSuccess(
         suite.ProtocolOf(trial.benchmark), *scene.scene, hand, grasp, *scene.distance, data.get());
 
@@ -434,6 +439,16 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
     details["contacts_per_piece"] = result.contacts_per_piece;
     details["squeeze_delta"] = result.squeeze_delta;
     details["directions"] = DirectionsJson(result.directions);
+    // [render hook 2/2] views of the trial; a failure is a warning in details
+    if (suite.render.enabled && !render_out.empty()) {
+      const benchmarks::MiniTask* part_task = FindTask(object, trial.task);
+      RenderTrialViews(
+          suite.render,
+          {scene.scene, data.get(), grasp.grasp,
+           TaskPartGeoms(*scene.scene, object.piece_labels, part_task ? part_task->part : ""),
+           &recorder, trial.id, render_out},
+          details);
+    }
     record.details_json = details.dump();
   } catch (const InputError& e) {
     fail("invalid_input", e.what());
@@ -605,7 +620,7 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
   auto worker = [&] {
     DataPool pool;
     for (size_t i; (i = next.fetch_add(1)) < todo.size();) {
-      results::TrialRecord record = Evaluate(suite, *todo[i], context, pool);
+      results::TrialRecord record = Evaluate(suite, *todo[i], context, pool, options.out);
       record.config_hash = config_hash;
       std::lock_guard lock(mutex);
       pending.push_back(std::move(record));

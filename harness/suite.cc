@@ -138,7 +138,8 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
   YAML::Node root = assets::LoadYaml(yaml, source);
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping at the top", source));
   for (const std::string& o : overrides) ApplyOverride(root, o);
-  CheckYamlKeys(root, {"suite", "benchmarks", "hands", "methods", "seeds", "protocol"}, source, "");
+  CheckYamlKeys(root, {"suite", "benchmarks", "hands", "methods", "seeds", "protocol", "render"},
+                source, "");
 
   Suite suite;
   suite.source = source;
@@ -257,6 +258,7 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     suite.methods.push_back(spec);
   }
   suite.protocol = ParseProtocol(root["protocol"], source, "protocol");
+  if (root["render"]) suite.render = ParseRenderSpec(root["render"], source, "render");
   for (size_t i = 0; i < suite.benchmarks.size(); ++i) {
     for (const std::string& name : suite.benchmarks[i].hands) {
       if (std::none_of(suite.hands.begin(), suite.hands.end(),
@@ -320,6 +322,11 @@ std::string ResolvedYaml(const Suite& suite) {
   out << YAML::EndSeq;
   out << YAML::Key << "protocol" << YAML::Value;
   EmitProtocol(out, suite.protocol);
+  // Only when on: suites without rendering keep their config hash (and resume).
+  if (suite.render.enabled) {
+    out << YAML::Key << "render" << YAML::Value;
+    EmitRenderSpec(out, suite.render);
+  }
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "assets/hand_model.h"
+#include "harness/trial_render.h"  // RenderSpec
 #include "metrics/success_protocol.h"
 
 namespace gd::harness {
@@ -63,6 +64,7 @@ struct Suite {
   std::vector<MethodSpec> methods;
   int seeds = 1;
   metrics::SuccessProtocol protocol;
+  RenderSpec render;  // `render:`, views of each trial (harness/trial_render.h)
 
   // The protocol that trials of benchmark `index` run under.
   const metrics::SuccessProtocol& ProtocolOf(int index) const {

@@ -391,6 +391,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
       mj_step(m, d);
       result.step_seconds += std::chrono::duration<double>(Clock::now() - before).count();
       ++result.steps;
+      if (grasp.on_step) grasp.on_step(*d);
       diverged = Warnings(d);
       if (diverged.empty() &&
           std::chrono::duration<double>(Clock::now() - wall_start).count() > protocol.timeout) {

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Geometry>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -146,6 +147,8 @@ struct GraspToTest {
   assets::HandState grasp;
   std::optional<assets::HandState> pregrasp;  // default: opened by pregrasp_open_fraction
   bool contacts_per_piece = false;            // measure SuccessResult::contacts_per_piece (for PIA)
+  // Called after every mj_step (a trial's video records states here).
+  std::function<void(const mjData&)> on_step = nullptr;
 };
 
 struct DirectionOutcome {

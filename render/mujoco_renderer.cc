@@ -123,6 +123,19 @@ std::pair<Eigen::Vector3d, double> BoundingBall(const mjModel* m, const mjData* 
   return {center, radius};
 }
 
+std::array<bool, mjNGROUP> VisibleGroups(const mjModel* m, const std::vector<int>& geom_labels) {
+  std::array<bool, mjNGROUP> groups{true, true, true, false, false, false};
+  bool hand_shown = false;
+  for (int g = 0; g < m->ngeom; ++g)
+    hand_shown |= geom_labels[g] == kLabelHand && m->geom_group[g] >= 0 && m->geom_group[g] <= 2;
+  if (hand_shown) return groups;
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (geom_labels[g] == kLabelHand && m->geom_group[g] >= 0 && m->geom_group[g] < mjNGROUP)
+      groups[m->geom_group[g]] = true;
+  }
+  return groups;
+}
+
 double MetricDepth(float d, double near_m, double far_m) {
   if (d >= 1.0f) return 0;
   return near_m / (1 - d * (1 - near_m / far_m));
@@ -181,6 +194,9 @@ MujocoRenderer::MujocoRenderer(const mjModel* m, const MujocoRenderOptions& opti
   sized->vis.global.offwidth = std::max(m->vis.global.offwidth, options.width);
   sized->vis.global.offheight = std::max(m->vis.global.offheight, options.height);
   sized->vis.quality.offsamples = std::max(0, options.samples);
+  // The shadow map (4096² by default) is most of a context's making when
+  // unused; 2.2.2 skips it at size 0.
+  if (!options.shadows) sized->vis.quality.shadowsize = 0;
   mjr_defaultContext(&I.context);
   {
     std::lock_guard lock(GladMutex());
@@ -263,6 +279,9 @@ RaycastImage MujocoRenderer::Render(mjData* d, const RigCamera& camera,
     if (g.objtype != mjOBJ_GEOM || g.objid < 0) return static_cast<int>(kLabelOther);
     return (*geom_labels)[g.objid];
   };
+  if (options_.opaque) {
+    for (int i = 0; i < I.scene.ngeom; ++i) I.scene.geoms[i].rgba[3] = 1;
+  }
   if (geom_labels != nullptr && !tints.empty()) {
     for (int i = 0; i < I.scene.ngeom; ++i) {
       mjvGeom& g = I.scene.geoms[i];

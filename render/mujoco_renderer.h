@@ -74,6 +74,12 @@ std::vector<int> GeomLabels(const assets::CompiledScene& scene,
 std::pair<Eigen::Vector3d, double> BoundingBall(const mjModel* m, const mjData* d,
                                                 const std::vector<int>& geoms);
 
+// Geom groups to draw: 0–2 (MuJoCo's default; the scene's hands keep visual
+// meshes in group 1, collision geoms in 3, the object in 0), plus every group
+// of the hand's geoms when none of them is in 0–2 (DexGraspNet's Shadow MJCF
+// has only collision capsules, in group 4).
+std::array<bool, mjNGROUP> VisibleGroups(const mjModel* m, const std::vector<int>& geom_labels);
+
 struct MujocoRenderOptions {
   int width = 640, height = 480;  // pixels; the off-screen buffer is sized to fit
   int samples = 4;                // MSAA samples for RGB (segmentation is drawn without)
@@ -83,6 +89,7 @@ struct MujocoRenderOptions {
   // collision geoms in group 3 (assets/hand_model.cc); the object is group 0.
   std::array<bool, mjNGROUP> geom_groups{true, true, true, false, false, false};
   bool segmentation = true;  // a second pass; off halves the cost of a view
+  bool opaque = true;        // alpha 1 for every geom: collision geoms are often translucent
 };
 
 // Per-label colour overrides (RGB in [0, 1]) for figures: a hand drawn in a

@@ -1,0 +1,243 @@
+#include "harness/trial_render.h"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "assets/error.h"
+#include "assets/yaml_input.h"
+#include "render/figures.h"
+#include "render/mujoco_renderer.h"
+
+namespace gd::harness {
+namespace {
+
+namespace fs = std::filesystem;
+using assets::FailAtKey;
+using assets::YamlAs;
+
+// This thread's renderer for the last scene it rendered: trials of one
+// (hand, object) come in runs, and a new mjr context uploads every mesh.
+struct ThreadRenderer {
+  std::shared_ptr<const assets::CompiledScene> scene;
+  int width = 0, height = 0;
+  std::unique_ptr<render::MujocoRenderer> renderer;
+  assets::DataPtr data;
+};
+
+ThreadRenderer& RendererFor(const std::shared_ptr<const assets::CompiledScene>& scene,
+                            const RenderSpec& spec) {
+  // The EGL context first: thread_locals die in reverse order of
+  // construction, so the mjr context below is freed while it is current.
+  render::ThreadEglContext();
+  thread_local ThreadRenderer cached;
+  if (cached.scene != scene || cached.width != spec.width || cached.height != spec.height) {
+    cached.renderer.reset();  // free the old mjr context before making the new one
+    cached.data.reset();
+    cached.scene.reset();
+    render::MujocoRenderOptions options;
+    options.geom_groups = render::VisibleGroups(scene->model.get(), render::GeomLabels(*scene));
+    options.width = spec.width;
+    options.height = spec.height;
+    options.segmentation = spec.labels;
+    cached.renderer = std::make_unique<render::MujocoRenderer>(scene->model.get(), options);
+    cached.data.reset(mj_makeData(scene->model.get()));
+    cached.scene = scene;
+    cached.width = spec.width;
+    cached.height = spec.height;
+  }
+  return cached;
+}
+
+void CopyPose(const mjModel* m, const mjData& from, mjData* to) {
+  std::copy_n(from.qpos, m->nq, to->qpos);
+  std::copy_n(from.mocap_pos, 3 * m->nmocap, to->mocap_pos);
+  std::copy_n(from.mocap_quat, 4 * m->nmocap, to->mocap_quat);
+}
+
+void WriteLabelPng(const fs::path& path, const render::RaycastImage& image) {
+  // label + 1 as grey values: 0 background, 1 other, 2 hand, 3 object, 4 part.
+  render::RaycastImage shifted = image;
+  for (size_t i = 0; i < shifted.label.size(); ++i) {
+    const uint8_t value = static_cast<uint8_t>(image.label[i] + 1);
+    std::fill_n(shifted.rgb.begin() + 3 * i, 3, value);
+  }
+  render::WriteRgbPng(path, shifted);
+}
+
+}  // namespace
+
+RenderSpec ParseRenderSpec(const YAML::Node& node, const std::string& source,
+                           const std::string& where) {
+  RenderSpec spec;
+  if (!node.IsMap()) FailAtKey(source, node, where, "expected a mapping");
+  assets::CheckYamlKeys(node,
+                        {"enabled", "width", "height", "fovy", "cameras", "margin", "state",
+                         "depth", "labels", "video", "video_camera", "video_fps"},
+                        source, where);
+  auto key = [&](const char* name) { return where + "." + name; };
+  if (node["enabled"])
+    spec.enabled = YamlAs<bool>(node["enabled"], source, key("enabled"), "true or false");
+  if (node["width"]) spec.width = YamlAs<int>(node["width"], source, key("width"), "an integer");
+  if (node["height"])
+    spec.height = YamlAs<int>(node["height"], source, key("height"), "an integer");
+  if (node["fovy"]) spec.fovy_deg = YamlAs<double>(node["fovy"], source, key("fovy"), "degrees");
+  if (node["margin"])
+    spec.margin = YamlAs<double>(node["margin"], source, key("margin"), "a number");
+  if (node["state"])
+    spec.state = YamlAs<std::string>(node["state"], source, key("state"), "final or grasp");
+  if (node["depth"])
+    spec.depth = YamlAs<bool>(node["depth"], source, key("depth"), "true or false");
+  if (node["labels"])
+    spec.labels = YamlAs<bool>(node["labels"], source, key("labels"), "true or false");
+  if (node["video"])
+    spec.video = YamlAs<bool>(node["video"], source, key("video"), "true or false");
+  if (node["video_camera"])
+    spec.video_camera =
+        YamlAs<std::string>(node["video_camera"], source, key("video_camera"), "a camera name");
+  if (node["video_fps"])
+    spec.video_fps =
+        YamlAs<double>(node["video_fps"], source, key("video_fps"), "frames per second");
+  if (node["cameras"]) {
+    spec.cameras = YamlAs<std::vector<std::string>>(node["cameras"], source, key("cameras"),
+                                                    "a list of camera names");
+  }
+  if (spec.width < 1 || spec.height < 1 || spec.width > 8192 || spec.height > 8192) {
+    FailAtKey(
+        source, node, where,
+        fmt::format("expected width and height in 1..8192, found {}×{}", spec.width, spec.height));
+  }
+  if (!(spec.fovy_deg > 0 && spec.fovy_deg < 180))
+    FailAtKey(source, node["fovy"], key("fovy"),
+              fmt::format("expected 0 < fovy < 180, found {}", spec.fovy_deg));
+  if (!(spec.margin > 0))
+    FailAtKey(source, node["margin"], key("margin"),
+              fmt::format("expected > 0, found {}", spec.margin));
+  if (spec.state != "final" && spec.state != "grasp")
+    FailAtKey(source, node["state"], key("state"),
+              fmt::format("expected final or grasp, found '{}'", spec.state));
+  if (!(spec.video_fps > 0))
+    FailAtKey(source, node["video_fps"], key("video_fps"),
+              fmt::format("expected > 0, found {}", spec.video_fps));
+  std::vector<std::string> all = spec.cameras;
+  all.push_back(spec.video_camera);
+  for (const std::string& name : all) {
+    try {
+      render::OrbitRig(Eigen::Vector3d::Zero(), 1, {name}, render::CenteredIntrinsics(2, 2, 45));
+    } catch (const render::RenderError& e) {
+      FailAtKey(source, node["cameras"], key("cameras"), e.what());
+    }
+  }
+  return spec;
+}
+
+void EmitRenderSpec(YAML::Emitter& out, const RenderSpec& spec) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "enabled" << YAML::Value << spec.enabled;
+  out << YAML::Key << "width" << YAML::Value << spec.width;
+  out << YAML::Key << "height" << YAML::Value << spec.height;
+  out << YAML::Key << "fovy" << YAML::Value << spec.fovy_deg;
+  out << YAML::Key << "cameras" << YAML::Value << YAML::Flow << spec.cameras;
+  out << YAML::Key << "margin" << YAML::Value << spec.margin;
+  out << YAML::Key << "state" << YAML::Value << spec.state;
+  out << YAML::Key << "depth" << YAML::Value << spec.depth;
+  out << YAML::Key << "labels" << YAML::Value << spec.labels;
+  out << YAML::Key << "video" << YAML::Value << spec.video;
+  out << YAML::Key << "video_camera" << YAML::Value << spec.video_camera;
+  out << YAML::Key << "video_fps" << YAML::Value << spec.video_fps;
+  out << YAML::EndMap;
+}
+
+std::vector<int> TaskPartGeoms(const assets::CompiledScene& scene,
+                               const std::vector<std::string>& piece_labels,
+                               const std::string& part) {
+  std::vector<int> geoms;
+  if (part.empty()) return geoms;
+  const std::vector<int>& object_geoms = scene.layout.object_geoms;
+  for (size_t i = 0; i < piece_labels.size() && i < object_geoms.size(); ++i)
+    if (piece_labels[i] == part) geoms.push_back(object_geoms[i]);
+  return geoms;
+}
+
+SimulationRecorder::SimulationRecorder(const mjModel* m, double frames_per_second)
+    : nq_(m->nq), period_(1 / frames_per_second) {}
+
+void SimulationRecorder::OnStep(const mjData& d) {
+  // The protocol resets time for each pull direction: a frame at each restart too.
+  if (d.time < last_time_) next_time_ = 0;
+  last_time_ = d.time;
+  if (d.time + 1e-12 < next_time_) return;
+  next_time_ += period_;
+  qpos_.emplace_back(d.qpos, d.qpos + nq_);
+}
+
+void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
+                      nlohmann::ordered_json& details) {
+  const auto start = std::chrono::steady_clock::now();
+  nlohmann::ordered_json info;
+  nlohmann::ordered_json files = nlohmann::ordered_json::array();
+  try {
+    if (!input.scene || input.final_state == nullptr)
+      throw InputError("RenderTrialViews: expected a scene and its final state");
+    ThreadRenderer& r = RendererFor(input.scene, spec);
+    const assets::CompiledScene& scene = *input.scene;
+    const mjModel* m = scene.model.get();
+    mjData* d = r.data.get();
+    CopyPose(m, *input.final_state, d);
+    if (spec.state == "grasp") {
+      if (!input.grasp) throw InputError("render.state: grasp, but the trial has no grasp");
+      assets::SetHandState(scene, *input.grasp, d);
+    }
+    mj_kinematics(m, d);
+    mj_camlight(m, d);
+    info["platform"] = r.renderer->description();
+    const std::vector<int> labels = render::GeomLabels(scene, input.part_geoms);
+    const auto [center, radius] = render::BoundingBall(m, d, scene.layout.object_geoms);
+    const assets::CameraIntrinsics k =
+        render::CenteredIntrinsics(spec.width, spec.height, spec.fovy_deg);
+    const fs::path dir = input.out / "renders" / input.trial_id;
+    for (const render::RigCamera& camera :
+         render::OrbitRig(center, radius, spec.cameras, k, spec.margin)) {
+      const render::RaycastImage image = r.renderer->Render(d, camera, &labels);
+      const fs::path base = dir / camera.name;
+      render::WriteRgbPng(base.string() + ".png", image);
+      files.push_back((fs::path("renders") / input.trial_id / (camera.name + ".png")).string());
+      if (spec.depth) {
+        render::WriteDepthPng(base.string() + "_depth.png", image);
+        files.push_back(
+            (fs::path("renders") / input.trial_id / (camera.name + "_depth.png")).string());
+      }
+      if (spec.labels) {
+        WriteLabelPng(base.string() + "_label.png", image);
+        files.push_back(
+            (fs::path("renders") / input.trial_id / (camera.name + "_label.png")).string());
+      }
+    }
+    if (spec.video && input.video != nullptr && !input.video->frames().empty()) {
+      // The camera stays where the rig puts it at the trial's end: a still
+      // camera shows the object moving against the hand.
+      const render::RigCamera camera =
+          render::OrbitRig(center, radius, {spec.video_camera}, k, spec.margin).front();
+      std::vector<render::RaycastImage> frames;
+      for (const std::vector<double>& qpos : input.video->frames()) {
+        std::copy(qpos.begin(), qpos.end(), d->qpos);
+        mj_kinematics(m, d);
+        frames.push_back(r.renderer->Render(d, camera, nullptr));
+      }
+      render::WriteAnimation(dir / "video", frames, spec.video_fps);
+      files.push_back((fs::path("renders") / input.trial_id / "video/animation.png").string());
+      info["video_frames"] = frames.size();
+    }
+  } catch (const std::exception& e) {
+    // Rendering is output, not a result: the trial stands without its views.
+    info["warning"] = fmt::format("rendering failed: {}", e.what());
+  }
+  info["files"] = files;
+  info["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  details["render"] = info;
+}
+
+}  // namespace gd::harness

@@ -1,0 +1,93 @@
+#pragma once
+
+// Views of a finished trial for survey sheets and figures (the design's
+// "render" stage): the glue between the runner and render/. Kept out of
+// runner.cc so that the runner calls one function after a trial.
+
+#include <mujoco/mujoco.h>
+
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "assets/scene.h"
+
+namespace YAML {
+class Node;
+class Emitter;
+}  // namespace YAML
+
+namespace gd::harness {
+
+// The suite's `render:` block.
+struct RenderSpec {
+  bool enabled = false;
+  int width = 640, height = 480;  // pixels
+  double fovy_deg = 45;           // vertical field of view
+  // render::OrbitRig names: front, back, left, right, top, iso.
+  std::vector<std::string> cameras{"front", "left", "top"};
+  double margin = 1.6;  // the object's bounding ball × margin fills the view
+  // "grasp": the method's grasp as placed, before any simulation (what a
+  // survey rates: a dropped object would leave the hand out of view);
+  // "final": the state the protocol's simulation ended in.
+  std::string state = "grasp";
+  bool depth = false;   // also <camera>_depth.png: 16-bit millimetres, 0 = nothing
+  bool labels = false;  // also <camera>_label.png: 0 background, 1 other, 2 hand, 3 object, 4 part
+  // also <video_camera>/frame_NNNN.png and animation.png (APNG) of the
+  // protocol's simulation, one frame every 1 / video_fps simulated seconds.
+  bool video = false;
+  std::string video_camera = "iso";
+  double video_fps = 25;
+};
+
+// From YAML (`where` is its key path, for messages); throws gd::InputError
+// for unknown keys, wrong types and out-of-range values.
+RenderSpec ParseRenderSpec(const YAML::Node& node, const std::string& source,
+                           const std::string& where);
+// The block as config.resolved.yaml shows it (a map value).
+void EmitRenderSpec(YAML::Emitter& out, const RenderSpec& spec);
+
+// The object geoms (SceneLayout::object_geoms) whose piece is labelled
+// `part`; empty when there are no labels or no part.
+std::vector<int> TaskPartGeoms(const assets::CompiledScene& scene,
+                               const std::vector<std::string>& piece_labels,
+                               const std::string& part);
+
+// Records the simulation's states for a video: pass OnStep() as the
+// protocol's step observer, then the recorder to RenderTrialViews.
+class SimulationRecorder {
+ public:
+  SimulationRecorder(const mjModel* m, double frames_per_second);
+  void OnStep(const mjData& d);
+  const std::vector<std::vector<double>>& frames() const { return qpos_; }
+
+ private:
+  int nq_;
+  double period_;
+  double next_time_ = 0;
+  double last_time_ = -1;
+  std::vector<std::vector<double>> qpos_;  // per frame
+};
+
+struct TrialRenderInput {
+  std::shared_ptr<const assets::CompiledScene> scene;
+  const mjData* final_state = nullptr;        // qpos (and mocap) at the end of the trial
+  std::optional<assets::HandState> grasp;     // for state: grasp
+  std::vector<int> part_geoms;                // TaskPartGeoms
+  const SimulationRecorder* video = nullptr;  // for video: true
+  std::string trial_id;
+  std::filesystem::path out;  // the run's folder: views go to out/renders/<trial_id>/
+};
+
+// Renders `spec.cameras` views into out/renders/<trial_id>/<camera>.png (and
+// the optional depth, labels and video). Never throws: a failure (no EGL, an
+// unwritable folder) is a warning in details["render"]["warning"], beside the
+// files written, the platform and the seconds taken. The renderer is per
+// thread and kept while trials reuse its scene.
+void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
+                      nlohmann::ordered_json& details);
+
+}  // namespace gd::harness

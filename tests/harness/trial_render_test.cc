@@ -1,0 +1,129 @@
+#include "harness/trial_render.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <thread>
+
+#include "harness/runner.h"
+#include "harness/suite.h"
+#include "results/run_store.h"
+#include "tests/support/meshes.h"
+#include "tests/support/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gd::harness::ParseSuite;
+
+const char* kMiniSuite = R"(suite: render-test
+benchmarks: [{name: mini, split: mini, objects: [mini-mug]}]
+hands: [robotiq-2f85]
+methods: [heuristic-palm-facing]
+protocol: {name: dexgraspnet, test_time: 0.2, settle_time: 0.1}
+)";
+
+TEST(TrialRenderTest, SuiteReadsTheRenderBlockAndHashesItOnlyWhenOn) {
+  const gd::harness::Suite plain = ParseSuite(kMiniSuite, "s.yaml", ".");
+  EXPECT_FALSE(plain.render.enabled);
+  const gd::harness::Suite off =
+      ParseSuite(kMiniSuite, "s.yaml", ".", {"render.enabled=false", "render.width=32"});
+  EXPECT_EQ(gd::harness::ConfigHash(off), gd::harness::ConfigHash(plain));
+  const gd::harness::Suite on = ParseSuite(kMiniSuite, "s.yaml", ".",
+                                           {"render.enabled=true", "render.width=320",
+                                            "render.height=240", "render.cameras=[top, iso]"});
+  EXPECT_TRUE(on.render.enabled);
+  EXPECT_EQ(on.render.width, 320);
+  EXPECT_EQ(on.render.cameras, (std::vector<std::string>{"top", "iso"}));
+  EXPECT_NE(gd::harness::ResolvedYaml(on).find("render:"), std::string::npos);
+  EXPECT_NE(gd::harness::ConfigHash(on), gd::harness::ConfigHash(plain));
+
+  try {
+    ParseSuite(kMiniSuite, "s.yaml", ".", {"render.cameras=[front, below]"});
+    FAIL() << "an unknown camera was accepted";
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'below'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("render.cameras"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(ParseSuite(kMiniSuite, "s.yaml", ".", {"render.colour=1"}), gd::InputError);
+  EXPECT_THROW(ParseSuite(kMiniSuite, "s.yaml", ".", {"render.width=0"}), gd::InputError);
+}
+
+// A run with rendering on writes renders/<trial_id>/<camera>.png per trial
+// (and the video), and lists them in the trial's details.
+TEST(TrialRenderTest, RunWritesEachTrialsViews) {
+  const gd::testing::ScratchDir dir("trial_render_test");
+  const gd::harness::Suite suite = ParseSuite(
+      kMiniSuite, "s.yaml", ".",
+      {"render.enabled=true", "render.width=80", "render.height=60", "render.labels=true",
+       "render.depth=true", "render.video=true", "render.video_fps=10"});
+  gd::harness::RunOptions options;
+  options.out = dir.path() / "out";
+  options.progress = false;
+  const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
+  ASSERT_GT(report.ran, 0);
+  for (const gd::results::TrialRecord& record :
+       gd::results::RunStore::Open(options.out / "results.sqlite").LoadAll()) {
+    const nlohmann::json details = nlohmann::json::parse(record.details_json);
+    ASSERT_TRUE(details.contains("render")) << record.details_json;
+    EXPECT_FALSE(details["render"].contains("warning")) << details["render"].dump();
+    int views_with_object = 0;
+    for (const char* camera : {"front", "left", "top"}) {
+      const fs::path png =
+          options.out / "renders" / record.trial_id / (std::string(camera) + ".png");
+      const cv::Mat image = cv::imread(png.string());
+      ASSERT_FALSE(image.empty()) << png;
+      EXPECT_EQ(image.cols, 80);
+      EXPECT_EQ(image.rows, 60);
+      const cv::Mat labels = cv::imread(
+          (options.out / "renders" / record.trial_id / (std::string(camera) + "_label.png"))
+              .string(),
+          cv::IMREAD_GRAYSCALE);
+      ASSERT_FALSE(labels.empty());
+      // The hand (2) and the object (3 or its part, 4) are both in view.
+      int hand = 0, object = 0;
+      for (int v = 0; v < labels.rows; ++v) {
+        for (int u = 0; u < labels.cols; ++u) {
+          hand += labels.at<uint8_t>(v, u) == 2;
+          object += labels.at<uint8_t>(v, u) >= 3;
+        }
+      }
+      EXPECT_GT(hand, 20) << camera;
+      views_with_object += object > 20;  // the palm may hide the mug from one side
+    }
+    EXPECT_GE(views_with_object, 2);
+    EXPECT_TRUE(
+        fs::is_regular_file(options.out / "renders" / record.trial_id / "video/animation.png"));
+    EXPECT_GT(details["render"]["video_frames"].get<int>(), 3);
+  }
+}
+
+// Rendering that cannot start is a warning in the details, not an error.
+TEST(TrialRenderTest, AFailureIsAWarning) {
+  const gd::assets::HandModel hand = gd::assets::LoadHand("robotiq-2f85");
+  gd::assets::SceneObject object;
+  object.pieces = {gd::testing::BoxMesh({-0.03, -0.03, -0.03}, {0.03, 0.03, 0.03})};
+  gd::harness::TrialRenderInput input;
+  input.scene = gd::assets::CompileScene(hand, object, {});
+  gd::assets::DataPtr data(mj_makeData(input.scene->model.get()));
+  input.final_state = data.get();
+  input.trial_id = "t";
+  const gd::testing::ScratchDir dir("trial_render_fail");
+  input.out = dir.path();
+  gd::harness::RenderSpec spec;
+  spec.enabled = true;
+  nlohmann::ordered_json details;
+  // The platform override is read when a thread makes its context.
+  setenv("GD_EGL_PLATFORM", "no-such-platform", 1);
+  std::thread([&] { gd::harness::RenderTrialViews(spec, input, details); }).join();
+  unsetenv("GD_EGL_PLATFORM");
+  ASSERT_TRUE(details["render"].contains("warning"));
+  EXPECT_NE(details["render"]["warning"].get<std::string>().find("no-such-platform"),
+            std::string::npos);
+  EXPECT_TRUE(details["render"]["files"].empty());
+}
+
+}  // namespace
