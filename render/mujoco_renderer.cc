@@ -125,12 +125,15 @@ std::pair<Eigen::Vector3d, double> BoundingBall(const mjModel* m, const mjData* 
 
 std::array<bool, mjNGROUP> VisibleGroups(const mjModel* m, const std::vector<int>& geom_labels) {
   std::array<bool, mjNGROUP> groups{true, true, true, false, false, false};
-  bool hand_shown = false;
-  for (int g = 0; g < m->ngeom; ++g)
-    hand_shown |= geom_labels[g] == kLabelHand && m->geom_group[g] >= 0 && m->geom_group[g] <= 2;
-  if (hand_shown) return groups;
+  auto in_range = [&](int g) { return m->geom_group[g] >= 0 && m->geom_group[g] < mjNGROUP; };
+  // Per hand body: does it have a geom in groups 0–2?
+  std::vector<bool> body_shown(m->nbody, false);
   for (int g = 0; g < m->ngeom; ++g) {
-    if (geom_labels[g] == kLabelHand && m->geom_group[g] >= 0 && m->geom_group[g] < mjNGROUP)
+    if (geom_labels[g] == kLabelHand && in_range(g) && m->geom_group[g] <= 2)
+      body_shown[m->geom_bodyid[g]] = true;
+  }
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (geom_labels[g] == kLabelHand && in_range(g) && !body_shown[m->geom_bodyid[g]])
       groups[m->geom_group[g]] = true;
   }
   return groups;

@@ -75,9 +75,9 @@ std::pair<Eigen::Vector3d, double> BoundingBall(const mjModel* m, const mjData* 
                                                 const std::vector<int>& geoms);
 
 // Geom groups to draw: 0–2 (MuJoCo's default; the scene's hands keep visual
-// meshes in group 1, collision geoms in 3, the object in 0), plus every group
-// of the hand's geoms when none of them is in 0–2 (DexGraspNet's Shadow MJCF
-// has only collision capsules, in group 4).
+// meshes in group 1, collision geoms in 3, the object in 0), plus the groups
+// of the geoms of every hand body that has none in 0–2 (DexGraspNet's Shadow
+// MJCF draws its links only as collision capsules, in group 4).
 std::array<bool, mjNGROUP> VisibleGroups(const mjModel* m, const std::vector<int>& geom_labels);
 
 struct MujocoRenderOptions {

@@ -168,6 +168,28 @@ TEST(MujocoRendererTest, TwoThreadsRenderTheSameImagesAsOneThread) {
   }
 }
 
+// A hand link drawn only by a collision geom (group 4) brings group 4 in; a
+// link with a visual geom in 0–2 does not bring its collision group.
+TEST(MujocoRendererTest, VisibleGroupsShowLinksThatHaveOnlyCollisionGeoms) {
+  gd::assets::InstallMujocoHandlers();
+  const gd::assets::ModelPtr m = gd::assets::CompileMjcf(R"(
+<mujoco>
+  <worldbody>
+    <body name="object"><geom type="box" size="0.1 0.1 0.1"/></body>
+    <body name="hand" pos="0 0 1">
+      <geom type="sphere" size="0.1" group="1"/>
+      <geom type="sphere" size="0.1" group="3"/>
+      <body name="finger" pos="0 0 0.2"><geom type="capsule" size="0.01 0.05" group="4"/></body>
+    </body>
+  </worldbody>
+</mujoco>)",
+                                                         {}, "groups test");
+  const std::array<bool, mjNGROUP> groups = gd::render::VisibleGroups(
+      m.get(), gd::render::GeomLabels(m.get(), gd::assets::BodyId(m.get(), "hand"),
+                                      gd::assets::BodyId(m.get(), "object")));
+  EXPECT_EQ(groups, (std::array<bool, mjNGROUP>{true, true, true, false, true, false}));
+}
+
 TEST(MujocoRendererTest, RejectsACameraOfAnotherSize) {
   const BoxScene scene;
   MujocoRenderer renderer(scene.model.get(), Options(64, 48));
