@@ -257,8 +257,12 @@ RaycastImage MujocoRenderer::Render(mjData* d, const RigCamera& camera,
     }
   }
 
-  // Our camera instead of MuJoCo's: the OpenGL frustum of the pinhole (see
-  // the README's derivation: u = cx + fx·x/z on the near plane).
+  // Our camera instead of MuJoCo's: the frustum of the pinhole. mjr_render
+  // calls glFrustum(center ∓ halfwidth, bottom, top, near, far) with
+  // halfwidth = aspect · (top − bottom) / 2, so a point at (x, y, z)_C lands
+  // on u = cx + fx·x/z, v = cy + fy·y/z (rows from the top) when, at the near
+  // plane n: top − bottom = H·n/fy, (top + bottom)/2 = (cy − H/2)·n/fy and
+  // center = (W/2 − cx)·n/fx; fx = fy follows from MuJoCo's aspect rule.
   const double near_m = I.model->vis.map.znear * I.model->stat.extent;
   const double far_m = I.model->vis.map.zfar * I.model->stat.extent;
   const Eigen::Vector3d pos = camera.X_WC.translation();

@@ -70,7 +70,9 @@ Fixture& Shared() {
   return fixture;
 }
 
-// Arguments: MSAA samples, segmentation pass (0/1), shadows (0/1).
+// Arguments: MSAA samples, segmentation pass (0/1), shadows (0/1). (The
+// scenes have no lights of their own and the headlight casts no shadow, so
+// shadows cost nothing here and are not measured.)
 void BM_EglMujocoRender640x480(benchmark::State& state) {
   Fixture& f = Shared();
   gd::render::MujocoRenderOptions options;
@@ -88,7 +90,6 @@ BENCHMARK(BM_EglMujocoRender640x480)
     ->Args({4, 0, 0})
     ->Args({4, 1, 0})
     ->Args({0, 0, 0})
-    ->Args({4, 0, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

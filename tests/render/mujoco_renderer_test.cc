@@ -102,10 +102,13 @@ TEST(MujocoRendererTest, LabelsAreExactCodesAndTheTaskPartIsItsOwnClass) {
 }
 
 // Embree (render/raycast.h) and OpenGL see the same box from an oblique
-// camera: the same silhouette and depths within 2 mm.
+// camera with an off-centre principal point: the same silhouette and depths
+// within 2 mm.
 TEST(MujocoRendererTest, GlDepthAgreesWithEmbreeDepth) {
   const BoxScene scene;
-  const gd::assets::CameraIntrinsics k = gd::render::CenteredIntrinsics(160, 120, 45);
+  gd::assets::CameraIntrinsics k = gd::render::CenteredIntrinsics(160, 120, 45);
+  k.cx = 70;
+  k.cy = 68;
   const std::vector<RigCamera> rig =
       gd::render::OrbitRig(Eigen::Vector3d(0.01, -0.02, 0.0), 0.08, {"iso"}, k);
   // Without multisampling the depth is the pixel centre's, as Embree's ray.
