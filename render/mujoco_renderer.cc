@@ -320,8 +320,10 @@ RaycastImage MujocoRenderer::Render(mjData* d, const RigCamera& camera,
 
   if (geom_labels != nullptr && options_.segmentation) {
     // MuJoCo draws segid + 1 as the colour (red = low byte); our segid is the
-    // label, so red − 1 is the label and 0 the background. Multisampling off:
-    // a resolved edge would blend two codes into a third.
+    // label, so red − 1 is the label and 0 the background. A multisampled
+    // edge would blend two codes into a third; on llvmpipe MuJoCo's segment
+    // pass shows no blending without our glDisable either (measured), which
+    // stays so that no driver's resolve can make one.
     for (int i = 0; i < I.scene.ngeom; ++i) I.scene.geoms[i].segid = label_of(I.scene.geoms[i]);
     I.scene.flags[mjRND_SEGMENT] = 1;
     I.scene.flags[mjRND_IDCOLOR] = 1;

@@ -63,6 +63,7 @@ TEST(TrialRenderTest, RunWritesEachTrialsViews) {
   gd::harness::RunOptions options;
   options.out = dir.path() / "out";
   options.progress = false;
+  options.threads = 2;  // the two trials render at the same time
   const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
   ASSERT_GT(report.ran, 0);
   for (const gd::results::TrialRecord& record :

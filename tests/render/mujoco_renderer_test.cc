@@ -93,6 +93,9 @@ TEST(MujocoRendererTest, LabelsAreExactCodesAndTheTaskPartIsItsOwnClass) {
       scene.data.get(),
       {"front", scene.LookFromFront(0.5), gd::render::CenteredIntrinsics(160, 120, 45)}, &labels);
   for (int label : image.label) ASSERT_TRUE(label >= -1 && label <= kLabelTaskPart) << label;
+  // No geom here is "other": a pixel of that label would be an edge blended
+  // from two codes (background 0 and object 3 resolving to 1).
+  EXPECT_EQ(Count(image, gd::render::kLabelOther), 0);
   // The part box is the object's +y half: right of the image centre, since
   // the front camera's right is world +y.
   EXPECT_GT(Count(image, kLabelTaskPart), 200);
