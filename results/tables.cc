@@ -34,7 +34,9 @@ std::string Field(const Json& row, const std::string& key) {
   return row.contains(key) ? row[key].get<std::string>() : std::string();
 }
 
-std::string Label(const Json& row) {
+// `in_columns`: the keys the columns show, left out of the label; the other
+// of hand and (benchmark/split) goes in brackets.
+std::string Label(const Json& row, TableColumns columns, bool several_splits) {
   std::string label = Field(row, "method");
   const std::string variant = Field(row, "variant");
   if (!variant.empty() && variant != "full") label += ", " + variant;
@@ -45,7 +47,12 @@ std::string Label(const Json& row) {
     }
     label += ", " + key + "=" + Field(row, key);
   }
-  if (const std::string hand = Field(row, "hand"); !hand.empty()) label += " (" + hand + ")";
+  if (columns == TableColumns::kBySplit) {
+    if (const std::string hand = Field(row, "hand"); !hand.empty()) label += " (" + hand + ")";
+  } else if (several_splits) {
+    const std::string split = Field(row, "split");
+    label += " (" + Field(row, "benchmark") + (split.empty() ? "" : "/" + split) + ")";
+  }
   return label;
 }
 
@@ -61,16 +68,21 @@ struct Grid {
   // A "Human PIA" column once a survey was ingested (some row has pia_human).
   bool human_pia = false;
 
-  explicit Grid(const Json& rows) {
+  Grid(const Json& rows, TableColumns layout) {
+    std::set<Column> splits;
+    for (const Json& row : rows) splits.insert({Field(row, "benchmark"), Field(row, "split")});
     for (const Json& row : rows) {
       human_pia = human_pia || !Value(row, "pia_human").is_null();
-      const Column column{Field(row, "benchmark"), Field(row, "split")};
+      const bool by_hand = layout == TableColumns::kByHand;
+      const Column column = by_hand ? Column{"", Field(row, "hand")}
+                                    : Column{Field(row, "benchmark"), Field(row, "split")};
       std::vector<std::string> identity;
       for (const std::string& key : GroupKeys(row)) {
-        if (key != "benchmark" && key != "split") identity.push_back(Field(row, key));
+        const bool shown = by_hand ? key == "hand" : key == "benchmark" || key == "split";
+        if (!shown) identity.push_back(Field(row, key));
       }
       Line& line = lines[identity];
-      line.label = Label(row);
+      line.label = Label(row, layout, splits.size() > 1);
       line.cells[column] = &row;
       columns.insert(column);
       benchmarks.insert(column.first);
@@ -265,16 +277,17 @@ TableFormat ParseTableFormat(std::string_view text) {
   throw ResultsError("table format '" + std::string(text) + "' is not one of md, tex, csv, json");
 }
 
-std::string FormatTable(const nlohmann::ordered_json& summary, TableFormat format) {
+std::string FormatTable(const nlohmann::ordered_json& summary, TableFormat format,
+                        TableColumns columns) {
   if (!summary.contains("rows") || !summary["rows"].is_array()) {
     throw ResultsError("summary has no \"rows\" array");
   }
   const Json& rows = summary["rows"];
   switch (format) {
     case TableFormat::kMarkdown:
-      return Markdown(Grid(rows));
+      return Markdown(Grid(rows, columns));
     case TableFormat::kLatex:
-      return Latex(Grid(rows));
+      return Latex(Grid(rows, columns));
     case TableFormat::kCsv:
       return Csv(rows);
     case TableFormat::kJson:

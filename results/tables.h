@@ -8,6 +8,11 @@ namespace gd::results {
 
 enum class TableFormat { kMarkdown, kLatex, kCsv, kJson };
 
+// What the md/tex column groups are: (benchmark, split), hands in the row
+// labels; or hands, as the seed paper's Tables I and II, (benchmark/split)
+// in the row labels when there are several.
+enum class TableColumns { kBySplit, kByHand };
+
 // "md", "tex", "csv", "json"; throws ResultsError naming the text otherwise.
 TableFormat ParseTableFormat(std::string_view text);
 
@@ -30,6 +35,7 @@ TableFormat ParseTableFormat(std::string_view text);
 //  - json: the rows array.
 // No format shows seconds_per_trial, so tables of equal runs are equal text.
 // Throws ResultsError when `summary` has no rows array.
-std::string FormatTable(const nlohmann::ordered_json& summary, TableFormat format);
+std::string FormatTable(const nlohmann::ordered_json& summary, TableFormat format,
+                        TableColumns columns = TableColumns::kBySplit);
 
 }  // namespace gd::results

@@ -6,4 +6,4 @@ set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 bash "$root/scripts/build.sh"
 out=${1:-$root/out/mini}
-"$root/build/bin/gdbench" run "$root/benchmarks/mini.yaml" --out "$out" --threads "${GD_JOBS:-2}"
+"$root/build/bin/gdbench" run "$root/benchmarks/mini.yaml" --out "$out" --threads "${GD_JOBS:-2}" --columns hand

@@ -24,7 +24,9 @@
 #include "harness/suite.h"
 #include "harness/taskgrasp_eval.h"
 #include "results/error.h"
+#include "results/paired.h"
 #include "results/run_dir.h"
+#include "results/run_store.h"
 #include "results/tables.h"
 
 namespace {
@@ -45,9 +47,14 @@ void ParseShard(const std::string& text, gd::harness::RunOptions& options) {
   }
 }
 
-int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options) {
+gd::results::TableColumns ColumnsOf(const std::string& text) {
+  return text == "hand" ? gd::results::TableColumns::kByHand : gd::results::TableColumns::kBySplit;
+}
+
+int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options, const std::string& columns) {
   const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
-  std::cout << gd::results::FormatTable(report.summary, gd::results::TableFormat::kMarkdown);
+  std::cout << gd::results::FormatTable(report.summary, gd::results::TableFormat::kMarkdown,
+                                        ColumnsOf(columns));
   if (!report.ablation_table.empty())
     std::cout << "\nAblations, paired against the full pipeline:\n\n" << report.ablation_table;
   std::cerr << fmt::format(
@@ -222,6 +229,7 @@ int main(int argc, char** argv) {
   // Options shared by run and eval.
   gd::harness::RunOptions run_options;
   std::string shard = "0/1";
+  std::string columns = "split";
   auto add_run_options = [&](CLI::App* command) {
     command->add_option("--out", run_options.out, "Output folder; re-running into it resumes")
         ->required();
@@ -230,6 +238,10 @@ int main(int argc, char** argv) {
     command->add_option("--shard", shard,
                         "Run the deterministic slice I of N (I/N), merge with `gdbench merge`");
     command->add_flag("!--no-progress", run_options.progress, "No progress lines on stderr");
+    command->add_option("--columns", columns,
+                        "Table column groups: split (benchmark/split), or hand (the paper's "
+                        "Tables I and II)")
+        ->check(CLI::IsMember({"split", "hand"}));
   };
 
   CLI::App* run = app.add_subcommand(
@@ -280,6 +292,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"md", "tex", "csv", "json"}));
   report->add_option("--group-by", group_by,
                      "Row keys (default: benchmark split hand method variant demos)");
+  report->add_option("--columns", columns,
+                     "md/tex column groups: split (benchmark/split), or hand (the paper's Tables I "
+                     "and II)")
+      ->check(CLI::IsMember({"split", "hand"}));
 
   CLI::App* merge = app.add_subcommand("merge", "Merge shard outputs into one run");
   std::vector<std::string> merge_dirs;
@@ -446,7 +462,7 @@ int main(int argc, char** argv) {
   try {
     ParseShard(shard, run_options);
     if (run->parsed()) {
-      return Run(gd::harness::LoadSuite(suite_path, overrides), run_options);
+      return Run(gd::harness::LoadSuite(suite_path, overrides), run_options, columns);
     }
     if (eval->parsed() && benchmark == "taskgrasp") {
       if (predictions.empty() || split.size() != 3 || split[1] != '/' ||
@@ -478,13 +494,19 @@ int main(int argc, char** argv) {
               : fmt::format(", asset_root: \"{}\"", fs::absolute(asset_root).string()),
           protocol);
       return Run(gd::harness::ParseSuite(yaml, "gdbench eval", fs::current_path(), overrides),
-                 run_options);
+                 run_options, columns);
     }
     if (survey.parsed()) return survey.Run();
     if (report->parsed()) {
       const auto summary = group_by.empty() ? gd::results::SummarizeRun(report_dir)
                                             : gd::results::SummarizeRun(report_dir, group_by);
-      std::cout << gd::results::FormatTable(summary, gd::results::ParseTableFormat(format));
+      std::cout << gd::results::FormatTable(summary, gd::results::ParseTableFormat(format),
+                                            ColumnsOf(columns));
+      if (format == "md") {
+        const std::string ablation = gd::results::FormatPairedTable(
+            gd::results::ComparePairedVariants(gd::results::OpenRun(report_dir).LoadAll()));
+        if (!ablation.empty()) std::cout << "\nAblations, paired against the full pipeline:\n\n" << ablation;
+      }
       return 0;
     }
     if (merge->parsed()) {
