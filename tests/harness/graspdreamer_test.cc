@@ -1,0 +1,187 @@
+#include <fmt/format.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "assets/error.h"
+#include "benchmarks/mini/mini_suite.h"
+#include "benchmarks/synthetic/synthetic_demo.h"
+#include "harness/runner.h"
+#include "results/paired.h"
+#include "results/run_dir.h"
+#include "results/run_store.h"
+#include "tests/support/test_support.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using gd::harness::ParseSuite;
+using gd::harness::Suite;
+using ::testing::HasSubstr;
+
+Suite MiniSuite(const std::string& hands, const std::string& methods, int seeds = 1,
+                const fs::path& base = fs::current_path()) {
+  return ParseSuite(fmt::format("suite: t\nseeds: {}\nbenchmarks: [{{name: mini, split: mini}}]\n"
+                                "hands: {}\nmethods:\n{}\nprotocol: dexgraspnet\n",
+                                seeds, hands, methods),
+                    "t.yaml", base);
+}
+
+gd::harness::TrialSpec Find(const Suite& suite, const std::string& object, const std::string& task) {
+  for (const gd::harness::TrialSpec& t : gd::harness::ExpandTrials(suite))
+    if (t.object == object && t.task == task) return t;
+  ADD_FAILURE() << "no trial " << object << " " << task;
+  return {};
+}
+
+nlohmann::json Stage(const gd::results::TrialRecord& record, const std::string& name) {
+  const nlohmann::json details = nlohmann::json::parse(record.details_json);
+  for (const nlohmann::json& stage : details["stages"])
+    if (stage["stage"] == name) return stage;
+  ADD_FAILURE() << "no stage " << name;
+  return {};
+}
+
+TEST(GraspDreamerSuiteTest, SwitchesNameTheVariantAndSourcesParse) {
+  const Suite suite = MiniSuite("[allegro]", R"(
+  - {name: graspdreamer, demos: "synthetic:scale-drift", demo_strength: 0.5}
+  - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {hand_opt: false, contact: false}}
+  - {name: graspdreamer, demos: "folder:bundles/veo"})");
+  ASSERT_EQ(suite.methods.size(), 3u);
+  EXPECT_EQ(suite.methods[0].variant, "full");
+  EXPECT_EQ(suite.methods[0].demos.strength, 0.5);
+  EXPECT_EQ(suite.methods[1].variant, "hand_opt=off,contact=off");
+  EXPECT_EQ(suite.methods[2].demos.kind, "folder");
+  EXPECT_EQ(suite.methods[2].demos.Label(), "veo");
+  // 11 (object, task) pairs per method, none on other benchmarks.
+  EXPECT_EQ(gd::harness::ExpandTrials(suite).size(), 33u);
+}
+
+TEST(GraspDreamerSuiteTest, BadSourcesAndKeysNameTheKey) {
+  try {
+    MiniSuite("[allegro]", "  - {name: graspdreamer, demos: \"synthetic:blurry\"}");
+    FAIL();
+  } catch (const gd::InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("methods.0.demos"));
+    EXPECT_THAT(e.what(), HasSubstr("'blurry'"));
+    EXPECT_THAT(e.what(), HasSubstr("scale-drift"));
+  }
+  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: heuristic-palm-facing, demos: \"synthetic:clean\"}"),
+               gd::InputError);
+  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: graspdreamer, pipeline: {hand_opt: maybe}}"), gd::InputError);
+  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: graspdreamer, pipeline: {denoise: true}}"), gd::InputError);
+}
+
+TEST(GraspDreamerTrialTest, EveryStageRunsOnAScaleDriftDemonstration) {
+  const Suite suite = MiniSuite("[allegro]", "  - {name: graspdreamer, demos: \"synthetic:scale-drift\"}");
+  const gd::results::TrialRecord record = gd::harness::RunOneTrial(suite, Find(suite, "mini-knife", "cut"));
+  ASSERT_NE(record.status, gd::results::TrialStatus::kError) << record.reason;
+  EXPECT_EQ(record.demos, "scale-drift");
+  // Scale-drift puts the hand 1.5-2x too far; hand_opt brings the scale back.
+  const nlohmann::json hand_opt = Stage(record, "hand_opt");
+  EXPECT_TRUE(hand_opt["ran"]);
+  EXPECT_GT(hand_opt["values"]["mean_scale"].get<double>(), 0.5);
+  EXPECT_LT(hand_opt["values"]["mean_scale"].get<double>(), 0.67);
+  EXPECT_LT(hand_opt["values"]["icp_rms_after_mm"].get<double>(), 2.0);
+  EXPECT_TRUE(Stage(record, "depth_calibration")["ran"]);
+  EXPECT_EQ(nlohmann::json::parse(record.details_json)["grasp_type"], "MediumWrap");
+  const nlohmann::json contact = Stage(record, "contact");
+  EXPECT_TRUE(contact["ran"]);
+  EXPECT_LT(contact["values"]["distance_after_mm"].get<double>(),
+            contact["values"]["distance_before_mm"].get<double>());
+  for (const char* stage : {"hand_opt", "retarget", "contact"}) EXPECT_GT(record.timings.at(stage), 0) << stage;
+}
+
+TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
+  gd::testing::ScratchDir dir("gd-folder-demos");
+  const gd::benchmarks::MiniObject mug = gd::benchmarks::BuildMiniObjects().front();
+  gd::benchmarks::synthetic::SyntheticDemoOptions options;
+  options.corruption = {"depth-affine", 1.0};
+  gd::benchmarks::synthetic::WriteSyntheticDemo(dir.path() / "veo" / mug.code / mug.tasks[0].task,
+                                                gd::benchmarks::synthetic::MakeSyntheticDemo(mug, mug.tasks[0], options));
+  const Suite suite =
+      MiniSuite("[shadow]", fmt::format("  - {{name: graspdreamer, demos: \"folder:{}\"}}", (dir.path() / "veo").string()));
+  const gd::results::TrialRecord ok = gd::harness::RunOneTrial(suite, Find(suite, mug.code, mug.tasks[0].task));
+  ASSERT_NE(ok.status, gd::results::TrialStatus::kError) << ok.reason;
+  EXPECT_EQ(ok.demos, "synthetic");  // the bundle's generator
+  // The PNG depth went through the affine error; calibration takes it out.
+  const nlohmann::json calibration = Stage(ok, "depth_calibration");
+  EXPECT_TRUE(calibration["ran"]);
+  EXPECT_GT(calibration["values"]["rms_before_mm"].get<double>(), 5.0);
+  EXPECT_LT(calibration["values"]["rms_after_mm"].get<double>(), 3.0);
+  // A pair without a bundle is that trial's error, naming the file.
+  const gd::results::TrialRecord missing = gd::harness::RunOneTrial(suite, Find(suite, "mini-knife", "cut"));
+  EXPECT_EQ(missing.status, gd::results::TrialStatus::kError);
+  EXPECT_EQ(missing.outcome, "invalid_input");
+  EXPECT_THAT(missing.reason, HasSubstr("mini-knife/cut"));
+}
+
+TEST(GraspDreamerTrialTest, AFailingProviderIsTheTrialsStatusWithItsStderr) {
+  gd::testing::ScratchDir dir("gd-provider-demos");
+  const fs::path providers = fs::path(GD_SOURCE_DIR) / "tests/harness/providers";
+  gd::testing::WriteFile(dir.path() / "failing.yaml",
+                         fmt::format("generator: {{command: [\"{}\"], retries: 0, cache: false}}\n",
+                                     (providers / "fail.sh").string()));
+  gd::testing::WriteFile(dir.path() / "synth.yaml",
+                         fmt::format("generator: {{command: [\"{}\", \"{}\", \"{{request}}\", \"{{out}}\"], cache: false}}\n",
+                                     (providers / "synth.sh").string(), GD_GDBENCH));
+  const Suite suite = MiniSuite("[allegro]", fmt::format(R"(
+  - {{name: graspdreamer, demos: "providers:{}"}}
+  - {{name: graspdreamer, demos: "providers:{}"}})",
+                                                         (dir.path() / "failing.yaml").string(),
+                                                         (dir.path() / "synth.yaml").string()));
+  std::vector<gd::harness::TrialSpec> mug;
+  for (const gd::harness::TrialSpec& t : gd::harness::ExpandTrials(suite))
+    if (t.object == "mini-mug" && t.task == "drink") mug.push_back(t);
+  ASSERT_EQ(mug.size(), 2u);
+  for (const gd::harness::TrialSpec& t : mug) {
+    const gd::results::TrialRecord r = gd::harness::RunOneTrial(suite, t);
+    if (suite.methods[t.method].demos.path.filename() == "failing.yaml") {
+      EXPECT_EQ(r.status, gd::results::TrialStatus::kError);
+      EXPECT_EQ(r.outcome, "provider_failed");
+      EXPECT_THAT(r.reason, HasSubstr("weights not found"));
+    } else {
+      // An unrendered bundle: no depth, so hand_opt says why it did not run.
+      EXPECT_NE(r.status, gd::results::TrialStatus::kError) << r.reason;
+      EXPECT_FALSE(Stage(r, "hand_opt")["ran"]);
+      EXPECT_THAT(Stage(r, "hand_opt")["note"].get<std::string>(), HasSubstr("no depth"));
+    }
+  }
+}
+
+// The issue's claim: with scale-drift demonstrations, the full pipeline
+// succeeds more often than without hand-trajectory optimisation and than
+// without contact refinement, for both dexterous hands, by an exact paired
+// test at p < 0.05 over the same 33 (object, task, demonstration) pairs.
+TEST(GraspDreamerAblationTest, FullBeatsHandOptOffAndContactOffOnScaleDrift) {
+  gd::testing::ScratchDir dir("gd-ablation");
+  const Suite suite = MiniSuite("[allegro, shadow]", R"(
+  - {name: graspdreamer, demos: "synthetic:scale-drift"}
+  - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {hand_opt: false}}
+  - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {contact: false}})",
+                                3);
+  gd::harness::RunOptions options;
+  options.out = dir.path();
+  options.threads = 2;
+  options.progress = false;
+  const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
+  EXPECT_EQ(report.errors, 0);
+  const auto comparisons =
+      gd::results::ComparePairedVariants(gd::results::OpenRun(dir.path()).LoadAll());
+  ASSERT_EQ(comparisons.size(), 4u);
+  for (const gd::results::PairedComparison& c : comparisons) {
+    SCOPED_TRACE(fmt::format("{} {}: full {}/{}, variant {}/{}, discordant {}/{}, p {}", c.hand, c.variant,
+                             c.base_successes, c.pairs, c.successes, c.pairs, c.only_base, c.only_variant,
+                             c.p_value));
+    std::cout << fmt::format("{} {}: full {}/{}, variant {}/{}, discordant {}/{}, p {:.3g}\n", c.hand, c.variant,
+                             c.base_successes, c.pairs, c.successes, c.pairs, c.only_base, c.only_variant,
+                             c.p_value);
+    EXPECT_EQ(c.pairs, 33);
+    EXPECT_GT(c.base_successes, c.successes);
+    EXPECT_LT(c.p_value, 0.05);
+  }
+  EXPECT_THAT(report.ablation_table, HasSubstr("hand_opt=off vs full"));
+}
+
+}  // namespace
