@@ -18,23 +18,26 @@ namespace fs = std::filesystem;
 
 // What a real camera sees before the hand comes in: the object alone, at its
 // frame-0 pose in the demonstration's camera.
-retarget::DepthImage ObservedDepth(const assets::DemoBundle& bundle, const benchmarks::MiniObject& object) {
+retarget::DepthImage ObservedDepth(const assets::DemoBundle& bundle,
+                                   const benchmarks::MiniObject& object) {
   std::vector<render::RaycastSurface> surfaces;
-  for (const assets::TriangleMesh& piece : object.pieces) surfaces.push_back({piece, {0.7, 0.7, 0.7}, 1});
-  const render::RaycastImage image =
-      render::RaycastScene(std::move(surfaces)).Render(bundle.camera, bundle.frames[0].X_CO->inverse());
+  for (const assets::TriangleMesh& piece : object.pieces)
+    surfaces.push_back({piece, {0.7, 0.7, 0.7}, 1});
+  const render::RaycastImage image = render::RaycastScene(std::move(surfaces))
+                                         .Render(bundle.camera, bundle.frames[0].X_CO->inverse());
   return {image.width, image.height, image.depth};
 }
 
-void FillInput(GraspDreamerDemo& demo, const benchmarks::MiniObject& object, const benchmarks::MiniTask& task,
-               const assets::DemoImages& images) {
+void FillInput(GraspDreamerDemo& demo, const benchmarks::MiniObject& object,
+               const benchmarks::MiniTask& task, const assets::DemoImages& images) {
   retarget::PipelineInput& in = demo.input;
   in.bundle = &demo.bundle;
   const int w = demo.bundle.camera.width, h = demo.bundle.camera.height;
   for (const auto& d : images.depth) in.depth.push_back({w, h, d});
   for (const auto& m : images.hand_mask) in.hand_mask.push_back({w, h, m});
   for (const auto& m : images.object_mask) in.object_mask.push_back({w, h, m});
-  if (demo.bundle.frame_count > 0 && demo.bundle.frames[0].X_CO) in.observed_depth = ObservedDepth(demo.bundle, object);
+  if (demo.bundle.frame_count > 0 && demo.bundle.frames[0].X_CO)
+    in.observed_depth = ObservedDepth(demo.bundle, object);
   in.pieces_O = object.pieces;
   in.piece_labels = object.piece_labels;
   in.task = task.task;
@@ -43,14 +46,17 @@ void FillInput(GraspDreamerDemo& demo, const benchmarks::MiniObject& object, con
 }
 
 uint64_t DemoSeed(const std::string& object, const std::string& task, int seed_index) {
-  return std::stoull(StableHash(fmt::format("demo|{}|{}|{}", object, task, seed_index)), nullptr, 16) >> 16;
+  return std::stoull(StableHash(fmt::format("demo|{}|{}|{}", object, task, seed_index)), nullptr,
+                     16) >>
+         16;
 }
 
 }  // namespace
 
 std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const MethodSpec& method,
                                                              const benchmarks::MiniObject& object,
-                                                             const benchmarks::MiniTask& task, int seed_index,
+                                                             const benchmarks::MiniTask& task,
+                                                             int seed_index,
                                                              const fs::path& provider_cache) {
   auto demo = std::make_shared<GraspDreamerDemo>();
   const DemoSource& source = method.demos;
@@ -59,7 +65,8 @@ std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const MethodSpec& m
     benchmarks::synthetic::SyntheticDemoOptions options;
     options.seed = DemoSeed(object.code, task.task, seed_index);
     options.corruption = {source.profile, source.strength};
-    benchmarks::synthetic::SyntheticDemo synthetic = benchmarks::synthetic::MakeSyntheticDemo(object, task, options);
+    benchmarks::synthetic::SyntheticDemo synthetic =
+        benchmarks::synthetic::MakeSyntheticDemo(object, task, options);
     demo->bundle = std::move(synthetic.bundle);
     images.width = demo->bundle.camera.width;
     images.height = demo->bundle.camera.height;
@@ -68,14 +75,18 @@ std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const MethodSpec& m
       std::vector<uint8_t> hand(image.label.size()), on_object(image.label.size());
       for (size_t i = 0; i < image.label.size(); ++i) {
         hand[i] = image.label[i] == benchmarks::synthetic::kSyntheticHandLabel;
-        on_object[i] = image.label[i] > 0 && image.label[i] < benchmarks::synthetic::kSyntheticHandLabel;
+        on_object[i] =
+            image.label[i] > 0 && image.label[i] < benchmarks::synthetic::kSyntheticHandLabel;
       }
       images.hand_mask.push_back(std::move(hand));
       images.object_mask.push_back(std::move(on_object));
     }
     demo->label = source.profile;
-    demo->source = {{"kind", "synthetic"}, {"profile", source.profile}, {"strength", source.strength},
-                    {"seed", options.seed}, {"hallucinated", synthetic.truth.hallucinated}};
+    demo->source = {{"kind", "synthetic"},
+                    {"profile", source.profile},
+                    {"strength", source.strength},
+                    {"seed", options.seed},
+                    {"hallucinated", synthetic.truth.hallucinated}};
   } else {
     fs::path dir;
     if (source.kind == "folder") {
@@ -97,11 +108,15 @@ std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const MethodSpec& m
       if (!generated.accepted()) {
         std::string tail;
         if (!generated.tries.empty()) tail = generated.tries.back().generation.stderr_tail;
-        throw ProviderFailure(fmt::format("demo generation {}: {}{}", ToString(generated.outcome), generated.reason,
+        throw ProviderFailure(fmt::format("demo generation {}: {}{}", ToString(generated.outcome),
+                                          generated.reason,
                                           tail.empty() ? "" : "; stderr: " + tail));
       }
       dir = generated.out();
-      demo->source = {{"kind", "providers"}, {"file", source.path.string()}, {"bundle", dir.string()}, {"tries", tries}};
+      demo->source = {{"kind", "providers"},
+                      {"file", source.path.string()},
+                      {"bundle", dir.string()},
+                      {"tries", tries}};
     }
     const assets::DemoCheckResult check = assets::CheckDemoBundle(dir);
     if (!check.ok()) throw InputError(check.problems.front());
@@ -147,8 +162,9 @@ retarget::GraspType AskGraspTypeProvider(const ProviderSpec& provider, const Gra
   };
   const ProviderResult result = RunProvider(provider, request, options);
   if (!result.ok()) {
-    throw ProviderFailure(fmt::format("grasp-type provider: {}{}", result.reason,
-                                      result.stderr_tail.empty() ? "" : "; stderr: " + result.stderr_tail));
+    throw ProviderFailure(
+        fmt::format("grasp-type provider: {}{}", result.reason,
+                    result.stderr_tail.empty() ? "" : "; stderr: " + result.stderr_tail));
   }
   std::ifstream file(result.out / "grasp_type.json");
   return retarget::ParseGraspType(nlohmann::json::parse(file)["type"].get<std::string>(),
@@ -160,7 +176,10 @@ nlohmann::ordered_json StagesJson(const std::vector<retarget::StageReport>& stag
   for (const retarget::StageReport& stage : stages) {
     nlohmann::ordered_json values = nlohmann::ordered_json::object();
     for (const auto& [key, value] : stage.values) values[key] = value;
-    out.push_back({{"stage", stage.name}, {"ran", stage.ran}, {"note", stage.note}, {"values", values},
+    out.push_back({{"stage", stage.name},
+                   {"ran", stage.ran},
+                   {"note", stage.note},
+                   {"values", values},
                    {"seconds", stage.seconds}});
   }
   return out;

@@ -42,11 +42,9 @@ struct GraspDreamerDemo {
 //    `provider_cache`.
 // Throws gd::InputError for a missing or broken bundle, ProviderFailure when
 // generation fails or every try is rejected.
-std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const MethodSpec& method,
-                                                             const benchmarks::MiniObject& object,
-                                                             const benchmarks::MiniTask& task,
-                                                             int seed_index,
-                                                             const std::filesystem::path& provider_cache);
+std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
+    const MethodSpec& method, const benchmarks::MiniObject& object,
+    const benchmarks::MiniTask& task, int seed_index, const std::filesystem::path& provider_cache);
 
 // The pipeline's options for a method's switches.
 retarget::PipelineOptions PipelineOptionsOf(const MethodSpec& method);

@@ -210,20 +210,23 @@ class TrialContext {
   // extracted from it (stages 1-2, shared by every hand).
   std::shared_ptr<const GraspDreamerDemo> Demo(const MethodSpec& method, const std::string& code,
                                                const benchmarks::MiniTask& task, int seed_index) {
-    const std::string key =
-        fmt::format("{}|{:.17g}|{}|{}|{}", method.demos.Text(), method.demos.strength, code, task.task, seed_index);
+    const std::string key = fmt::format("{}|{:.17g}|{}|{}|{}", method.demos.Text(),
+                                        method.demos.strength, code, task.task, seed_index);
     return demos_.Get(key, [&] {
       for (const benchmarks::MiniObject& o : MiniObjects())
-        if (o.code == code) return LoadGraspDreamerDemo(method, o, task, seed_index, provider_cache_ / "providers");
+        if (o.code == code)
+          return LoadGraspDreamerDemo(method, o, task, seed_index, provider_cache_ / "providers");
       throw InputError(fmt::format("mini suite: no object '{}'", code));
     });
   }
   const retarget::HumanMotion& Motion(const MethodSpec& method, const std::string& code,
                                       const benchmarks::MiniTask& task, int seed_index) {
-    const std::string key = fmt::format("{}|{:.17g}|{}|{}|{}|{}", method.demos.Text(), method.demos.strength,
-                                        code, task.task, seed_index, method.pipeline.hand_opt);
+    const std::string key =
+        fmt::format("{}|{:.17g}|{}|{}|{}|{}", method.demos.Text(), method.demos.strength, code,
+                    task.task, seed_index, method.pipeline.hand_opt);
     return motions_.Get(key, [&] {
-      return retarget::ExtractHumanMotion(PipelineOptionsOf(method), Demo(method, code, task, seed_index)->input);
+      return retarget::ExtractHumanMotion(PipelineOptionsOf(method),
+                                          Demo(method, code, task, seed_index)->input);
     });
   }
   const fs::path& provider_cache() const { return provider_cache_; }
@@ -422,7 +425,8 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
       const std::shared_ptr<const GraspDreamerDemo> demo =
           context.Demo(method, trial.object, *task, trial.seed_index);
       record.demos = demo->label;
-      const retarget::HumanMotion& motion = context.Motion(method, trial.object, *task, trial.seed_index);
+      const retarget::HumanMotion& motion =
+          context.Motion(method, trial.object, *task, trial.seed_index);
       retarget::PipelineInput input = demo->input;
       std::optional<retarget::TaxonomyTable> rules;
       if (!method.pipeline.taxonomy_rules.empty()) {
@@ -441,7 +445,8 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
       grasp.grasp = {plan.grasp.X_OR, plan.grasp.q};
       if (grasp.grasp.q.empty()) {
         // A jaw's plan is a pose; the hand closes there.
-        grasp.grasp.q = CloseHandAt(hand, {object.pieces, object.piece_labels, task->part}, plan.grasp.X_OR);
+        grasp.grasp.q =
+            CloseHandAt(hand, {object.pieces, object.piece_labels, task->part}, plan.grasp.X_OR);
       }
       details["demo"] = demo->source;
       details["grasp_type"] = retarget::Info(plan.grasp_type).name;
@@ -603,7 +608,8 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
                 benchmark.name, benchmark.split, object, grasp_index, task, suite.hands[h].name,
                 method.name, method.variant, s);
             if (method.name == kGraspDreamerMethod)
-              identity += fmt::format("|demos={}|strength={:.17g}", method.demos.Text(), method.demos.strength);
+              identity += fmt::format("|demos={}|strength={:.17g}", method.demos.Text(),
+                                      method.demos.strength);
             trial.id = StableHash(identity);
             trial.seed = std::stoull(StableHash("seed:" + trial.id), nullptr, 16);
             trials.push_back(trial);

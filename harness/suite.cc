@@ -80,8 +80,9 @@ fs::path Resolve(const fs::path& base, const std::string& p) {
   return path.is_absolute() ? path : (base / path).lexically_normal();
 }
 
-DemoSource ParseDemoSource(const std::string& text, const fs::path& base_dir, const std::string& source,
-                           const YAML::Node& node, const std::string& key) {
+DemoSource ParseDemoSource(const std::string& text, const fs::path& base_dir,
+                           const std::string& source, const YAML::Node& node,
+                           const std::string& key) {
   DemoSource demos;
   const size_t colon = text.find(':');
   const std::string kind = colon == std::string::npos ? "folder" : text.substr(0, colon);
@@ -90,7 +91,8 @@ DemoSource ParseDemoSource(const std::string& text, const fs::path& base_dir, co
     const std::vector<std::string> profiles = benchmarks::synthetic::CorruptionProfileNames();
     if (std::find(profiles.begin(), profiles.end(), rest) == profiles.end()) {
       FailAtKey(source, node, key,
-                fmt::format("synthetic profile '{}': expected one of {}", rest, fmt::join(profiles, ", ")));
+                fmt::format("synthetic profile '{}': expected one of {}", rest,
+                            fmt::join(profiles, ", ")));
     }
     demos.profile = rest;
   } else if (kind == "folder" || kind == "providers") {
@@ -98,7 +100,9 @@ DemoSource ParseDemoSource(const std::string& text, const fs::path& base_dir, co
     demos.path = Resolve(base_dir, rest);
   } else {
     FailAtKey(source, node, key,
-              fmt::format("expected synthetic:<profile>, folder:<dir> or providers:<file.yaml>, found '{}'", text));
+              fmt::format(
+                  "expected synthetic:<profile>, folder:<dir> or providers:<file.yaml>, found '{}'",
+                  text));
   }
   demos.kind = kind;
   return demos;
@@ -301,14 +305,22 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
       }
       if (const YAML::Node p = m["pipeline"]) {
         const std::string key = where + ".pipeline";
-        CheckYamlKeys(p, {"hand_opt", "taxonomy", "contact", "taxonomy_rules", "grasp_type_provider"},
+        CheckYamlKeys(p,
+                      {"hand_opt", "taxonomy", "contact", "taxonomy_rules", "grasp_type_provider"},
                       source, key);
-        if (p["hand_opt"]) spec.pipeline.hand_opt = YamlAs<bool>(p["hand_opt"], source, key + ".hand_opt", "true or false");
-        if (p["taxonomy"]) spec.pipeline.taxonomy = YamlAs<bool>(p["taxonomy"], source, key + ".taxonomy", "true or false");
-        if (p["contact"]) spec.pipeline.contact = YamlAs<bool>(p["contact"], source, key + ".contact", "true or false");
+        if (p["hand_opt"])
+          spec.pipeline.hand_opt =
+              YamlAs<bool>(p["hand_opt"], source, key + ".hand_opt", "true or false");
+        if (p["taxonomy"])
+          spec.pipeline.taxonomy =
+              YamlAs<bool>(p["taxonomy"], source, key + ".taxonomy", "true or false");
+        if (p["contact"])
+          spec.pipeline.contact =
+              YamlAs<bool>(p["contact"], source, key + ".contact", "true or false");
         if (p["taxonomy_rules"]) {
           spec.pipeline.taxonomy_rules = Resolve(
-              base_dir, YamlAs<std::string>(p["taxonomy_rules"], source, key + ".taxonomy_rules", "a path"));
+              base_dir,
+              YamlAs<std::string>(p["taxonomy_rules"], source, key + ".taxonomy_rules", "a path"));
         }
         if (p["grasp_type_provider"]) {
           spec.pipeline.grasp_type_provider =
@@ -316,7 +328,8 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
         }
       }
     }
-    if (spec.name == kGraspDreamerMethod && !variant_given) spec.variant = spec.pipeline.VariantName();
+    if (spec.name == kGraspDreamerMethod && !variant_given)
+      spec.variant = spec.pipeline.VariantName();
     suite.methods.push_back(spec);
   }
   suite.protocol = ParseProtocol(root["protocol"], source, "protocol");
@@ -381,10 +394,10 @@ std::string ResolvedYaml(const Suite& suite) {
         << YAML::Value << m.variant << YAML::Key << "palm_backoff" << YAML::Value << m.palm_backoff;
     if (m.name == kGraspDreamerMethod) {
       out << YAML::Key << "demos" << YAML::Value << m.demos.Text() << YAML::Key << "demo_strength"
-          << YAML::Value << m.demos.strength << YAML::Key << "pipeline" << YAML::Value << YAML::BeginMap
-          << YAML::Key << "hand_opt" << YAML::Value << m.pipeline.hand_opt << YAML::Key << "taxonomy"
-          << YAML::Value << m.pipeline.taxonomy << YAML::Key << "contact" << YAML::Value
-          << m.pipeline.contact;
+          << YAML::Value << m.demos.strength << YAML::Key << "pipeline" << YAML::Value
+          << YAML::BeginMap << YAML::Key << "hand_opt" << YAML::Value << m.pipeline.hand_opt
+          << YAML::Key << "taxonomy" << YAML::Value << m.pipeline.taxonomy << YAML::Key << "contact"
+          << YAML::Value << m.pipeline.contact;
       if (!m.pipeline.taxonomy_rules.empty())
         out << YAML::Key << "taxonomy_rules" << YAML::Value << m.pipeline.taxonomy_rules.string();
       if (const auto& provider = m.pipeline.grasp_type_provider) {

@@ -84,8 +84,8 @@ struct MethodSpec {
   std::string name;
   std::string variant = "full";  // graspdreamer: PipelineSwitches::VariantName() unless set
   double palm_backoff =
-      0;  // m: move the grasp's root back along the hand's approach (a perturbation)
-  DemoSource demos;           // graspdreamer
+      0;             // m: move the grasp's root back along the hand's approach (a perturbation)
+  DemoSource demos;  // graspdreamer
   PipelineSwitches pipeline;  // graspdreamer
 };
 

@@ -18,15 +18,18 @@ double McNemarExactP(int b, int c) {
   // Σ_{i≤k} C(n, i) / 2^n, in logs so large n does not overflow.
   double tail = 0;
   for (int i = 0; i <= k; ++i)
-    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) - n * std::log(2.0));
+    tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) -
+                     n * std::log(2.0));
   return std::min(1.0, 2 * tail);
 }
 
 namespace {
 
 int SeedIndex(const TrialRecord& r) {
-  const nlohmann::json details = nlohmann::json::parse(r.details_json.empty() ? "{}" : r.details_json, nullptr, false);
-  if (details.is_object() && details.contains("seed_index") && details["seed_index"].is_number_integer())
+  const nlohmann::json details =
+      nlohmann::json::parse(r.details_json.empty() ? "{}" : r.details_json, nullptr, false);
+  if (details.is_object() && details.contains("seed_index") &&
+      details["seed_index"].is_number_integer())
     return details["seed_index"].get<int>();
   return 0;
 }
@@ -37,7 +40,8 @@ std::string Percent(double fraction) { return fmt::format("{:.1f}", 100 * fracti
 
 std::vector<PairedComparison> ComparePairedVariants(const std::vector<TrialRecord>& records,
                                                     const std::string& base_variant) {
-  using Group = std::tuple<std::string, std::string, std::string, std::string, std::string, std::string>;
+  using Group =
+      std::tuple<std::string, std::string, std::string, std::string, std::string, std::string>;
   using Unit = std::tuple<std::string, std::string, int, int>;  // object, task, grasp, seed index
   // group (benchmark, split, method, demos, hand, variant) → unit → success
   std::map<Group, std::map<Unit, bool>> outcomes;
@@ -73,17 +77,19 @@ std::vector<PairedComparison> ComparePairedVariants(const std::vector<TrialRecor
 std::string FormatPairedTable(const std::vector<PairedComparison>& comparisons) {
   if (comparisons.empty()) return "";
   std::string out =
-      "| Method | Variant | Demos | Hand | Pairs | Success | Success (base) | Δ | Only base / only variant | p (McNemar) |\n"
+      "| Method | Variant | Demos | Hand | Pairs | Success | Success (base) | Δ | Only base / only "
+      "variant | p (McNemar) |\n"
       "| :--- | :--- | :--- | :--- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
   for (const PairedComparison& c : comparisons) {
     const auto [lo, hi] = WilsonInterval95(c.successes, c.pairs);
     const auto [base_lo, base_hi] = WilsonInterval95(c.base_successes, c.pairs);
     const double rate = static_cast<double>(c.successes) / c.pairs;
     const double base_rate = static_cast<double>(c.base_successes) / c.pairs;
-    out += fmt::format("| {} | {} vs {} | {} | {} | {} | {} ({}–{}) | {} ({}–{}) | {:+.1f} | {} / {} | {:.3g} |\n",
-                       c.method, c.variant, c.base_variant, c.demos.empty() ? "–" : c.demos, c.hand, c.pairs,
-                       Percent(rate), Percent(lo), Percent(hi), Percent(base_rate), Percent(base_lo),
-                       Percent(base_hi), 100 * (rate - base_rate), c.only_base, c.only_variant, c.p_value);
+    out += fmt::format(
+        "| {} | {} vs {} | {} | {} | {} | {} ({}–{}) | {} ({}–{}) | {:+.1f} | {} / {} | {:.3g} |\n",
+        c.method, c.variant, c.base_variant, c.demos.empty() ? "–" : c.demos, c.hand, c.pairs,
+        Percent(rate), Percent(lo), Percent(hi), Percent(base_rate), Percent(base_lo),
+        Percent(base_hi), 100 * (rate - base_rate), c.only_base, c.only_variant, c.p_value);
   }
   return out;
 }

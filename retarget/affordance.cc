@@ -69,14 +69,18 @@ TaxonomyTable ParseTaxonomyTable(const std::string& yaml, const std::string& sou
     assets::CheckYamlKeys(r, {"task", "object", "part", "type", "why"}, source, key);
     TaxonomyRule rule;
     rule.line = r.Mark().line + 1;
-    if (r["task"]) rule.task = assets::YamlAs<std::string>(r["task"], source, key + ".task", "a pattern");
+    if (r["task"])
+      rule.task = assets::YamlAs<std::string>(r["task"], source, key + ".task", "a pattern");
     if (r["object"])
       rule.object = assets::YamlAs<std::string>(r["object"], source, key + ".object", "a pattern");
-    if (r["part"]) rule.part = assets::YamlAs<std::string>(r["part"], source, key + ".part", "a pattern");
+    if (r["part"])
+      rule.part = assets::YamlAs<std::string>(r["part"], source, key + ".part", "a pattern");
     if (r["why"]) rule.why = assets::YamlAs<std::string>(r["why"], source, key + ".why", "text");
-    if (!r["type"]) assets::FailAtKey(source, r, key + ".type", "missing: every rule names a grasp type");
-    rule.type = ParseGraspType(assets::YamlAs<std::string>(r["type"], source, key + ".type", "a type name"),
-                               fmt::format("{}: line {}: key '{}.type'", source, rule.line, key));
+    if (!r["type"])
+      assets::FailAtKey(source, r, key + ".type", "missing: every rule names a grasp type");
+    rule.type =
+        ParseGraspType(assets::YamlAs<std::string>(r["type"], source, key + ".type", "a type name"),
+                       fmt::format("{}: line {}: key '{}.type'", source, rule.line, key));
     table.rules.push_back(rule);
   }
   const TaxonomyRule& last = table.rules.back();
@@ -141,13 +145,15 @@ FingerMapping InferFingerMapping(const assets::HandModel& hand) {
     mapping.how = "jaw";
     return mapping;
   }
-  if (hand.fingertips.empty()) throw InputError(fmt::format("{}: the hand has no fingertips", hand.source));
+  if (hand.fingertips.empty())
+    throw InputError(fmt::format("{}: the hand has no fingertips", hand.source));
   HandKinematics kinematics(hand);
   kinematics.SetJoints(hand.OpenJoints());
   const Eigen::Isometry3d X_GR = hand.X_RG.inverse();
   std::vector<Eigen::Vector2d> tips_G;
   for (size_t i = 0; i < hand.fingertips.size(); ++i)
-    tips_G.push_back((X_GR * kinematics.Position(kinematics.Fingertip(static_cast<int>(i)))).head<2>());
+    tips_G.push_back(
+        (X_GR * kinematics.Position(kinematics.Fingertip(static_cast<int>(i)))).head<2>());
   int thumb = 0;
   double farthest = -1;
   for (size_t i = 0; i < tips_G.size(); ++i) {
@@ -167,7 +173,8 @@ FingerMapping InferFingerMapping(const assets::HandModel& hand) {
     return (tips_G[a] - tips_G[thumb]).norm() < (tips_G[b] - tips_G[thumb]).norm();
   });
   mapping.fingertip[0] = thumb;
-  for (size_t k = 0; k < others.size() && k + 1 < kNumHumanDigits; ++k) mapping.fingertip[k + 1] = others[k];
+  for (size_t k = 0; k < others.size() && k + 1 < kNumHumanDigits; ++k)
+    mapping.fingertip[k + 1] = others[k];
   mapping.how = "geometry";
   return mapping;
 }

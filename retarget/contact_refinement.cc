@@ -1,10 +1,10 @@
 #include "retarget/contact_refinement.h"
 
-#include "assets/scene.h"
-
 #include <chrono>
 #include <limits>
 #include <nlopt.hpp>
+
+#include "assets/scene.h"
 
 namespace gd::retarget {
 namespace {
@@ -14,7 +14,8 @@ using Eigen::Vector3d;
 Eigen::Isometry3d WristCorrection(const double* z, const Vector3d& centre) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const Vector3d omega(z[3], z[4], z[5]);
-  if (omega.norm() > 0) T.linear() = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix();
+  if (omega.norm() > 0)
+    T.linear() = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix();
   T.translation() = centre - T.linear() * centre + Vector3d(z[0], z[1], z[2]);
   return T;
 }
@@ -61,7 +62,8 @@ struct Refinement {
     }
     if (gradient) {
       const Eigen::RowVectorXd d_dx = d_dq * kinematics->ExpandJacobian(q);
-      for (size_t k = 0; k < nx; ++k) gradient[k] = d_dx[k] + 2 * options->joint_deviation * (x[k] - x_retargeted[k]);
+      for (size_t k = 0; k < nx; ++k)
+        gradient[k] = d_dx[k] + 2 * options->joint_deviation * (x[k] - x_retargeted[k]);
     }
     return value;
   }
@@ -72,7 +74,8 @@ struct Refinement {
     if (X_out) *X_out = X;
     double value = 0;
     for (size_t i = 0; i < tips_R.size(); ++i)
-      value += (X * tips_R[i] - (*targets)[i].p_O).squaredNorm() / static_cast<double>(tips_R.size());
+      value +=
+          (X * tips_R[i] - (*targets)[i].p_O).squaredNorm() / static_cast<double>(tips_R.size());
     double deepest = 0;
     value += options->penetration_weight * penetration->SumSquares(X, q_current, &deepest);
     // Deviation from the retargeted wrist: its move at the targets' centre and its turn.
@@ -92,15 +95,16 @@ struct Refinement {
 
 }  // namespace
 
-ContactRefinementResult RefineContacts(const ContactRefinementOptions& options, HandKinematics& kinematics,
-                                       PenetrationQuery& penetration, const Eigen::Isometry3d& X_OR,
-                                       const std::vector<double>& q, const std::vector<ContactTarget>& targets) {
+ContactRefinementResult RefineContacts(const ContactRefinementOptions& options,
+                                       HandKinematics& kinematics, PenetrationQuery& penetration,
+                                       const Eigen::Isometry3d& X_OR, const std::vector<double>& q,
+                                       const std::vector<ContactTarget>& targets) {
   const auto start = std::chrono::steady_clock::now();
   ContactRefinementResult result;
   result.X_OR = X_OR;
   result.q = q;
-  Refinement r{&options, &kinematics, &penetration, &targets, {}, kinematics.Independent(q),
-               X_OR, X_OR, Vector3d::Zero(), {}, q, 0};
+  Refinement r{&options, &kinematics, &penetration,     &targets, {}, kinematics.Independent(q),
+               X_OR,     X_OR,        Vector3d::Zero(), {},       q,  0};
   for (const ContactTarget& t : targets) {
     r.tips.push_back(t.point);
     r.centre += t.p_O / static_cast<double>(targets.size());
@@ -108,7 +112,8 @@ ContactRefinementResult RefineContacts(const ContactRefinementOptions& options, 
   auto distances = [&](const std::vector<double>& qq, const Eigen::Isometry3d& X) {
     kinematics.SetJoints(qq);
     std::vector<double> d;
-    for (size_t i = 0; i < targets.size(); ++i) d.push_back((X * kinematics.Position(r.tips[i]) - targets[i].p_O).norm());
+    for (size_t i = 0; i < targets.size(); ++i)
+      d.push_back((X * kinematics.Position(r.tips[i]) - targets[i].p_O).norm());
     return d;
   };
   result.distance_before = distances(q, X_OR);
@@ -183,7 +188,8 @@ struct PenetrationQuery::Impl {
   std::vector<double> jac;
 };
 
-PenetrationQuery::PenetrationQuery(const assets::HandModel& hand, const std::vector<assets::TriangleMesh>& pieces_O)
+PenetrationQuery::PenetrationQuery(const assets::HandModel& hand,
+                                   const std::vector<assets::TriangleMesh>& pieces_O)
     : impl_(std::make_unique<Impl>()) {
   assets::SceneObject object;
   object.name = "target";
@@ -203,8 +209,8 @@ PenetrationQuery::PenetrationQuery(const assets::HandModel& hand, const std::vec
 
 PenetrationQuery::~PenetrationQuery() = default;
 
-double PenetrationQuery::SumSquares(const Eigen::Isometry3d& X_OR, const std::vector<double>& q, double* deepest,
-                                    Eigen::RowVectorXd* gradient) {
+double PenetrationQuery::SumSquares(const Eigen::Isometry3d& X_OR, const std::vector<double>& q,
+                                    double* deepest, Eigen::RowVectorXd* gradient) {
   const mjModel* m = impl_->scene->model.get();
   mjData* d = impl_->data.get();
   assets::SetHandState(*impl_->scene, {X_OR, q}, d);
@@ -225,12 +231,14 @@ double PenetrationQuery::SumSquares(const Eigen::Isometry3d& X_OR, const std::ve
     if (!gradient) continue;
     // The normal points from geom1 to geom2: into the object when the hand is geom1.
     const bool hand_first = impl_->is_hand_geom[c.geom1];
-    const Eigen::Vector3d n = (hand_first ? 1.0 : -1.0) * Eigen::Vector3d(c.frame[0], c.frame[1], c.frame[2]);
+    const Eigen::Vector3d n =
+        (hand_first ? 1.0 : -1.0) * Eigen::Vector3d(c.frame[0], c.frame[1], c.frame[2]);
     const int body = m->geom_bodyid[hand_first ? c.geom1 : c.geom2];
     mj_jac(m, d, impl_->jac.data(), nullptr, c.pos, body);
     for (size_t j = 0; j < q.size(); ++j) {
       const int dof = layout.hand_joint_dof[j];
-      const double along = n.x() * impl_->jac[dof] + n.y() * impl_->jac[m->nv + dof] + n.z() * impl_->jac[2 * m->nv + dof];
+      const double along = n.x() * impl_->jac[dof] + n.y() * impl_->jac[m->nv + dof] +
+                           n.z() * impl_->jac[2 * m->nv + dof];
       (*gradient)[j] += 2 * depth * along;
     }
   }
@@ -244,11 +252,18 @@ AntipodalResult RefineAntipodal(const AntipodalOptions& options, const ConvexObj
   const Vector3d origin = X_OG.translation();
   for (int ti = 0; ti < options.tilt_steps; ++ti) {
     for (int tj = 0; tj < options.tilt_steps; ++tj) {
-      const double tilt_x = options.tilt_steps > 1 ? -options.max_tilt + 2 * options.max_tilt * ti / (options.tilt_steps - 1) : 0;
-      const double tilt_y = options.tilt_steps > 1 ? -options.max_tilt + 2 * options.max_tilt * tj / (options.tilt_steps - 1) : 0;
+      const double tilt_x =
+          options.tilt_steps > 1
+              ? -options.max_tilt + 2 * options.max_tilt * ti / (options.tilt_steps - 1)
+              : 0;
+      const double tilt_y =
+          options.tilt_steps > 1
+              ? -options.max_tilt + 2 * options.max_tilt * tj / (options.tilt_steps - 1)
+              : 0;
       for (int ri = 0; ri < options.rotation_steps; ++ri) {
         const double turn = options.rotation_steps > 1
-                                ? -options.max_rotation + 2 * options.max_rotation * ri / (options.rotation_steps - 1)
+                                ? -options.max_rotation +
+                                      2 * options.max_rotation * ri / (options.rotation_steps - 1)
                                 : 0;
         const Eigen::Matrix3d R = X_OG.linear() * Eigen::AngleAxisd(tilt_x, Vector3d::UnitX()) *
                                   Eigen::AngleAxisd(tilt_y, Vector3d::UnitY()) *
@@ -256,8 +271,14 @@ AntipodalResult RefineAntipodal(const AntipodalOptions& options, const ConvexObj
         const Vector3d axis = R.col(1), approach = R.col(2), side = R.col(0);
         for (int ci = 0; ci < options.centre_steps; ++ci) {
           for (int cj = 0; cj < options.centre_steps; ++cj) {
-            const double da = options.centre_steps > 1 ? -options.centre_search + 2 * options.centre_search * ci / (options.centre_steps - 1) : 0;
-            const double db = options.centre_steps > 1 ? -options.centre_search + 2 * options.centre_search * cj / (options.centre_steps - 1) : 0;
+            const double da = options.centre_steps > 1
+                                  ? -options.centre_search +
+                                        2 * options.centre_search * ci / (options.centre_steps - 1)
+                                  : 0;
+            const double db = options.centre_steps > 1
+                                  ? -options.centre_search +
+                                        2 * options.centre_search * cj / (options.centre_steps - 1)
+                                  : 0;
             const Vector3d p = origin + da * side + db * approach;
             ++best.candidates;
             // The part's span along the axis: the union of its pieces' crossings nearest p.
@@ -278,8 +299,9 @@ AntipodalResult RefineAntipodal(const AntipodalOptions& options, const ConvexObj
               if (c.exit > enter->enter - 0.005 && c.enter < exit->exit + 0.005) blocked = true;
             }
             if (blocked) continue;
-            const double angle = std::max(std::acos(std::clamp(-enter->enter_normal.dot(axis), -1.0, 1.0)),
-                                          std::acos(std::clamp(exit->exit_normal.dot(axis), -1.0, 1.0)));
+            const double angle =
+                std::max(std::acos(std::clamp(-enter->enter_normal.dot(axis), -1.0, 1.0)),
+                         std::acos(std::clamp(exit->exit_normal.dot(axis), -1.0, 1.0)));
             const Vector3d centre = p + 0.5 * (enter->enter + exit->exit) * axis;
             const double cost = angle + options.distance_weight * (centre - origin).norm();
             if (cost >= best_cost) continue;
@@ -294,7 +316,10 @@ AntipodalResult RefineAntipodal(const AntipodalOptions& options, const ConvexObj
       }
     }
   }
-  if (!best.found) best.reason = "no closing axis near the demonstrated pinch crosses the task part within the jaw's opening";
+  if (!best.found)
+    best.reason =
+        "no closing axis near the demonstrated pinch crosses the task part within the jaw's "
+        "opening";
   return best;
 }
 

@@ -11,10 +11,10 @@
 namespace gd::retarget {
 
 struct ContactRefinementOptions {
-  int rounds = 4;                  // joint step, then wrist step, this many times
-  double joint_deviation = 1e-4;   // μ_q of μ_q ‖x − x_retargeted‖² (per rad²)
-  double wrist_deviation = 1e-2;   // μ_X of μ_X (‖v‖² + (r ω)²), r = 5 cm
-  double penetration_weight = 1e3; // κ of κ Σ_contacts depth² (m⁻² per m²)
+  int rounds = 4;                   // joint step, then wrist step, this many times
+  double joint_deviation = 1e-4;    // μ_q of μ_q ‖x − x_retargeted‖² (per rad²)
+  double wrist_deviation = 1e-2;    // μ_X of μ_X (‖v‖² + (r ω)²), r = 5 cm
+  double penetration_weight = 1e3;  // κ of κ Σ_contacts depth² (m⁻² per m²)
   int joint_evaluations = 150, wrist_evaluations = 200;
 };
 
@@ -23,7 +23,8 @@ struct ContactRefinementOptions {
 // with every piece's hull, as the simulation will.
 class PenetrationQuery {
  public:
-  PenetrationQuery(const assets::HandModel& hand, const std::vector<assets::TriangleMesh>& pieces_O);
+  PenetrationQuery(const assets::HandModel& hand,
+                   const std::vector<assets::TriangleMesh>& pieces_O);
   ~PenetrationQuery();
 
   // Σ over hand-object contacts of depth² (m²) at (X_OR, q), the deepest
@@ -46,8 +47,8 @@ struct ContactTarget {
 struct ContactRefinementResult {
   Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
   std::vector<double> q;
-  std::vector<double> distance_before, distance_after;  // per target, m
-  double penetration_before = 0, penetration_after = 0; // deepest contact, m
+  std::vector<double> distance_before, distance_after;   // per target, m
+  double penetration_before = 0, penetration_after = 0;  // deepest contact, m
   int evaluations = 0;
   double seconds = 0;
 };
@@ -64,7 +65,7 @@ ContactRefinementResult RefineContacts(const ContactRefinementOptions& options,
                                        const std::vector<ContactTarget>& targets);
 
 struct AntipodalOptions {
-  double max_opening = 0.080;        // m between the pads (2F-85: 85 mm, less a margin)
+  double max_opening = 0.080;             // m between the pads (2F-85: 85 mm, less a margin)
   double max_rotation = 45 * M_PI / 180;  // rad, of the closing axis about the approach
   int rotation_steps = 13;
   double max_tilt = 20 * M_PI / 180;  // rad, of the approach
@@ -77,9 +78,10 @@ struct AntipodalOptions {
 struct AntipodalResult {
   bool found = false;
   std::string reason;
-  Eigen::Isometry3d X_OG = Eigen::Isometry3d::Identity();  // +y closing, +z approach, origin at the pinch point
-  double width = 0;           // m between the two contacts
-  double antipodal_angle = 0; // rad: the worse contact normal's angle from the closing axis
+  Eigen::Isometry3d X_OG =
+      Eigen::Isometry3d::Identity();  // +y closing, +z approach, origin at the pinch point
+  double width = 0;                   // m between the two contacts
+  double antipodal_angle = 0;         // rad: the worse contact normal's angle from the closing axis
   int candidates = 0;
 };
 

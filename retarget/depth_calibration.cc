@@ -51,8 +51,8 @@ DepthCalibrationResult CalibrateDepth(const DepthCalibrationOptions& options,
   return result;
 }
 
-DepthImage ApplyDepthCalibration(const Similarity& transform, const assets::CameraIntrinsics& camera,
-                                 const DepthImage& depth) {
+DepthImage ApplyDepthCalibration(const Similarity& transform,
+                                 const assets::CameraIntrinsics& camera, const DepthImage& depth) {
   DepthImage out = depth;
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {

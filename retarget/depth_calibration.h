@@ -6,14 +6,14 @@
 namespace gd::retarget {
 
 struct DepthCalibrationOptions {
-  int stride = 2;  // use every stride-th pixel in x and y
+  int stride = 2;      // use every stride-th pixel in x and y
   bool robust = true;  // Tukey reweighting (umeyama.h); off: one weighted fit
   RobustFitOptions fit;
 };
 
 struct DepthCalibrationResult {
   bool calibrated = false;
-  std::string reason;  // why not, when not
+  std::string reason;                // why not, when not
   Similarity predicted_to_observed;  // camera frame C, m
   int num_points = 0, num_inliers = 0;
   double rms_before = 0, rms_after = 0;  // m, over the inliers
@@ -33,7 +33,7 @@ DepthCalibrationResult CalibrateDepth(const DepthCalibrationOptions& options,
 
 // Applies it to a frame: each pixel's back-projected point is mapped, and
 // the pixel keeps the mapped point's z.
-DepthImage ApplyDepthCalibration(const Similarity& transform, const assets::CameraIntrinsics& camera,
-                                 const DepthImage& depth);
+DepthImage ApplyDepthCalibration(const Similarity& transform,
+                                 const assets::CameraIntrinsics& camera, const DepthImage& depth);
 
 }  // namespace gd::retarget

@@ -24,7 +24,8 @@ struct MaskImage {
 };
 
 // The camera-frame point seen at pixel (u, v) (its centre) at depth z.
-inline Eigen::Vector3d BackProject(const assets::CameraIntrinsics& k, double u, double v, double z) {
+inline Eigen::Vector3d BackProject(const assets::CameraIntrinsics& k, double u, double v,
+                                   double z) {
   return {(u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z};
 }
 

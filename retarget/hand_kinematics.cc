@@ -12,7 +12,9 @@ HandKinematics::HandKinematics(const assets::HandModel& hand)
   data_.reset(mj_makeData(m));
   for (const assets::HandJoint& joint : hand_.joints) {
     const int id = assets::JointId(m, joint.name);
-    if (id < 0) throw InputError(fmt::format("{}: joint '{}' not in the compiled hand", hand.source, joint.name));
+    if (id < 0)
+      throw InputError(
+          fmt::format("{}: joint '{}' not in the compiled hand", hand.source, joint.name));
     qpos_adr_.push_back(m->jnt_qposadr[id]);
     dof_adr_.push_back(m->jnt_dofadr[id]);
   }
@@ -117,7 +119,9 @@ void HandKinematics::Jacobian(const HandPoint& point,
 HandPoint HandKinematics::Fingertip(int index) const {
   const assets::Fingertip& tip = hand_.fingertips.at(index);
   const int body = assets::BodyId(model_.get(), tip.body);
-  if (body < 0) throw InputError(fmt::format("{}: fingertip body '{}' not in the hand", hand_.source, tip.body));
+  if (body < 0)
+    throw InputError(
+        fmt::format("{}: fingertip body '{}' not in the hand", hand_.source, tip.body));
   return {body, tip.p_BT};
 }
 
@@ -125,7 +129,8 @@ std::vector<int> HandKinematics::Chain(int fingertip) const {
   const mjModel* m = model_.get();
   const int root = assets::BodyId(m, hand_.root_body);
   std::vector<int> chain;
-  for (int b = Fingertip(fingertip).body; b > 0 && b != root; b = m->body_parentid[b]) chain.insert(chain.begin(), b);
+  for (int b = Fingertip(fingertip).body; b > 0 && b != root; b = m->body_parentid[b])
+    chain.insert(chain.begin(), b);
   return chain;
 }
 

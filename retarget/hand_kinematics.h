@@ -53,8 +53,12 @@ class HandKinematics {
   // fingertip body (root excluded), proximal first.
   std::vector<int> Chain(int fingertip) const;
 
-  double lower(int joint) const { return hand_.joints[joint].limited ? hand_.joints[joint].lower : -1e4; }
-  double upper(int joint) const { return hand_.joints[joint].limited ? hand_.joints[joint].upper : 1e4; }
+  double lower(int joint) const {
+    return hand_.joints[joint].limited ? hand_.joints[joint].lower : -1e4;
+  }
+  double upper(int joint) const {
+    return hand_.joints[joint].limited ? hand_.joints[joint].upper : 1e4;
+  }
 
  private:
   struct Coupling {

@@ -31,12 +31,14 @@ class SkinRaycaster {
     if (!device_) throw InputError("Embree: cannot create a device");
     scene_ = rtcNewScene(device_);
     RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.num_vertices()));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
+                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float),
+                                                          mesh.num_vertices()));
     for (int i = 0; i < mesh.num_vertices(); ++i)
       for (int k = 0; k < 3; ++k) v[3 * i + k] = static_cast<float>(mesh.vertices(k, i));
-    auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
-        geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), mesh.num_faces()));
+    auto* f = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0,
+                                                             RTC_FORMAT_UINT3, 3 * sizeof(unsigned),
+                                                             mesh.num_faces()));
     for (int i = 0; i < mesh.num_faces(); ++i)
       for (int k = 0; k < 3; ++k) f[3 * i + k] = static_cast<unsigned>(mesh.faces(k, i));
     rtcCommitGeometry(geometry);
@@ -114,7 +116,8 @@ Correspondence Closest(const KeypointSkin& skin, const Vector3d& q, double* dist
 Eigen::Isometry3d FromParameters(const double* z) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const Vector3d omega(z[1], z[2], z[3]);
-  if (omega.norm() > 0) T.linear() = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix();
+  if (omega.norm() > 0)
+    T.linear() = Eigen::AngleAxisd(omega.norm(), omega.normalized()).toRotationMatrix();
   T.translation() = Vector3d(z[4], z[5], z[6]);
   return T;
 }
@@ -123,10 +126,10 @@ struct Problem {
   const HandTrajectoryOptions* options;
   const KeypointSkin* skin;
   const SkinRaycaster* raycaster;
-  std::vector<Vector3d> points;          // observed hand points, C
-  std::vector<Correspondence> matches;   // per point, this round's
-  std::vector<Vector3d> rays;            // per depth pixel, camera ray (z = 1)
-  std::vector<double> observed_depth;    // per depth pixel
+  std::vector<Vector3d> points;         // observed hand points, C
+  std::vector<Correspondence> matches;  // per point, this round's
+  std::vector<Vector3d> rays;           // per depth pixel, camera ray (z = 1)
+  std::vector<double> observed_depth;   // per depth pixel
   int evaluations = 0;
 
   double IcpTerm(double scale, const Eigen::Isometry3d& T) const {
@@ -164,14 +167,16 @@ struct Problem {
     const Eigen::Isometry3d T = FromParameters(z);
     const Vector3d omega(z[1], z[2], z[3]), t(z[4], z[5], z[6]);
     return IcpTerm(scale, T) + options->depth_weight * DepthTerm(scale, T) +
-           options->rotation_prior * omega.squaredNorm() + options->translation_prior * t.squaredNorm();
+           options->rotation_prior * omega.squaredNorm() +
+           options->translation_prior * t.squaredNorm();
   }
   void Rematch(double scale, const Eigen::Isometry3d& T) {
     // Correspondences are found on the untransformed skin, for the observed
     // points brought back through (T∘σ)⁻¹.
     const Eigen::Isometry3d T_inv = T.inverse();
     matches.resize(points.size());
-    for (size_t j = 0; j < points.size(); ++j) matches[j] = Closest(*skin, (T_inv * points[j]) / scale, nullptr);
+    for (size_t j = 0; j < points.size(); ++j)
+      matches[j] = Closest(*skin, (T_inv * points[j]) / scale, nullptr);
   }
   double IcpRms(double scale, const Eigen::Isometry3d& T) const {
     const Eigen::Isometry3d T_inv = T.inverse();
@@ -190,7 +195,8 @@ struct Problem {
 HandFrameCorrection OptimiseHandFrame(const HandTrajectoryOptions& options,
                                       const assets::CameraIntrinsics& camera,
                                       const HandKeypoints& keypoints_C, const DepthImage& depth,
-                                      const MaskImage& hand_mask, const HandFrameCorrection* previous) {
+                                      const MaskImage& hand_mask,
+                                      const HandFrameCorrection* previous) {
   const auto start = std::chrono::steady_clock::now();
   HandFrameCorrection result;
   if (depth.width != camera.width || depth.height != camera.height ||
@@ -233,7 +239,8 @@ HandFrameCorrection OptimiseHandFrame(const HandTrajectoryOptions& options,
   double z[7] = {0, 0, 0, 0, 0, 0, 0};
   if (!ratios.empty()) {
     std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
-    z[0] = std::log(std::clamp(ratios[ratios.size() / 2], options.scale_lower, options.scale_upper));
+    z[0] =
+        std::log(std::clamp(ratios[ratios.size() / 2], options.scale_lower, options.scale_upper));
   }
   problem.Rematch(1.0, Eigen::Isometry3d::Identity());
   result.icp_rms_before = problem.IcpRms(1.0, Eigen::Isometry3d::Identity());
@@ -253,7 +260,8 @@ HandFrameCorrection OptimiseHandFrame(const HandTrajectoryOptions& options,
   }
 
   std::vector<double> x(z, z + 7);
-  const std::vector<double> lower = {std::log(options.scale_lower), -0.5, -0.5, -0.5, -0.2, -0.2, -0.2};
+  const std::vector<double> lower = {
+      std::log(options.scale_lower), -0.5, -0.5, -0.5, -0.2, -0.2, -0.2};
   const std::vector<double> upper = {std::log(options.scale_upper), 0.5, 0.5, 0.5, 0.2, 0.2, 0.2};
   for (int k = 0; k < 7; ++k) x[k] = std::clamp(x[k], lower[k], upper[k]);
   for (int round = 0; round < options.icp_iterations; ++round) {
@@ -264,9 +272,9 @@ HandFrameCorrection OptimiseHandFrame(const HandTrajectoryOptions& options,
     opt.set_initial_step(std::vector<double>{0.05, 0.05, 0.05, 0.05, 0.01, 0.01, 0.01});
     opt.set_maxeval(options.evaluations_per_iteration);
     opt.set_xtol_abs(1e-6);
-    opt.set_min_objective(
-        [](unsigned, const double* zz, double*, void* data) { return static_cast<Problem*>(data)->Objective(zz); },
-        &problem);
+    opt.set_min_objective([](unsigned, const double* zz, double*,
+                             void* data) { return static_cast<Problem*>(data)->Objective(zz); },
+                          &problem);
     double value = 0;
     try {
       opt.optimize(x, value);

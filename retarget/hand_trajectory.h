@@ -17,10 +17,10 @@ struct HandTrajectoryOptions {
   // on the same per-point scale as the data terms.
   double rotation_prior = 1e-4;
   double translation_prior = 1e-2;
-  int icp_iterations = 6;            // correspondence rounds
+  int icp_iterations = 6;               // correspondence rounds
   int evaluations_per_iteration = 150;  // BOBYQA evaluations per round
-  int max_points = 400;       // observed hand points used (evenly subsampled)
-  int max_depth_pixels = 300;  // hand-mask pixels ray-cast per evaluation
+  int max_points = 400;                 // observed hand points used (evenly subsampled)
+  int max_depth_pixels = 300;           // hand-mask pixels ray-cast per evaluation
   double scale_lower = 0.2, scale_upper = 5.0;
 };
 

@@ -21,8 +21,8 @@ std::vector<Eigen::Vector3d> KinematicRetargeter::RobotVectors(const std::vector
   kinematics_.SetJoints(q);
   std::vector<Eigen::Vector3d> out;
   for (const RetargetVector& v : vectors_)
-    out.push_back(R_GR_ * (kinematics_.Position(points_[v.task]) -
-                           kinematics_.Position(points_[v.origin])));
+    out.push_back(
+        R_GR_ * (kinematics_.Position(points_[v.task]) - kinematics_.Position(points_[v.origin])));
   return out;
 }
 
@@ -45,7 +45,8 @@ double KinematicRetargeter::Objective(const std::vector<double>& x, double scale
     const RetargetVector& v = vectors_[i];
     const double w = (*weights_)[i] / n;
     if (w == 0) continue;
-    const Eigen::Vector3d e = R_GR_ * (positions_[v.task] - positions_[v.origin]) - scale * (*human_)[i];
+    const Eigen::Vector3d e =
+        R_GR_ * (positions_[v.task] - positions_[v.origin]) - scale * (*human_)[i];
     const double r = e.norm();
     value += w * (r < delta ? 0.5 * r * r / delta : r - 0.5 * delta);
     if (!want_gradient || r == 0) continue;
@@ -69,14 +70,16 @@ double KinematicRetargeter::Objective(const std::vector<double>& x, double scale
 
 void KinematicRetargeter::Prepare(const std::vector<Eigen::Vector3d>& human_G,
                                   const std::vector<double>& weights,
-                                  const std::vector<double>& q_prev, const RetargetOptions& options) {
+                                  const std::vector<double>& q_prev,
+                                  const RetargetOptions& options) {
   human_ = &human_G;
   weights_ = &weights;
   options_ = options;
   evaluations_ = 0;
   x_prev_.clear();
   for (int j : kinematics_.independent())
-    x_prev_.push_back(std::clamp(q_prev[j], kinematics_.lower(j) - 1e-3, kinematics_.upper(j) + 1e-3));
+    x_prev_.push_back(
+        std::clamp(q_prev[j], kinematics_.lower(j) - 1e-3, kinematics_.upper(j) + 1e-3));
 }
 
 RetargetFrameResult KinematicRetargeter::Solve(const std::vector<Eigen::Vector3d>& human_G,

@@ -14,7 +14,8 @@ ConvexObject::ConvexObject(const std::vector<assets::TriangleMesh>& pieces_O,
     Piece piece;
     piece.mesh = mesh;
     for (int f = 0; f < mesh.num_faces(); ++f) {
-      const Vector3d a = mesh.vertices.col(mesh.faces(0, f)), b = mesh.vertices.col(mesh.faces(1, f)),
+      const Vector3d a = mesh.vertices.col(mesh.faces(0, f)),
+                     b = mesh.vertices.col(mesh.faces(1, f)),
                      c = mesh.vertices.col(mesh.faces(2, f));
       const Vector3d n = (b - a).cross(c - a);
       if (n.norm() < 1e-14) continue;
@@ -47,7 +48,8 @@ double ConvexObject::Depth(const Vector3d& p, Vector3d* normal) const {
 
 namespace {
 // Ericson, Real-Time Collision Detection, §5.1.5: the closest point of a triangle.
-Vector3d ClosestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d& b, const Vector3d& c) {
+Vector3d ClosestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d& b,
+                           const Vector3d& c) {
   const Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0 && d2 <= 0) return a;
@@ -62,21 +64,24 @@ Vector3d ClosestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d&
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
   const double denom = 1 / (va + vb + vc);
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 }  // namespace
 
-Vector3d ConvexObject::ClosestOnPart(const Vector3d& p, const std::string& part, double* distance) const {
+Vector3d ConvexObject::ClosestOnPart(const Vector3d& p, const std::string& part,
+                                     double* distance) const {
   double best = std::numeric_limits<double>::infinity();
   Vector3d closest = p;
   for (size_t i = 0; i < pieces_.size(); ++i) {
     if (!part.empty() && labels_[i] != part) continue;
     const assets::TriangleMesh& m = pieces_[i].mesh;
     for (int f = 0; f < m.num_faces(); ++f) {
-      const Vector3d q = ClosestOnTriangle(p, m.vertices.col(m.faces(0, f)), m.vertices.col(m.faces(1, f)),
-                                           m.vertices.col(m.faces(2, f)));
+      const Vector3d q =
+          ClosestOnTriangle(p, m.vertices.col(m.faces(0, f)), m.vertices.col(m.faces(1, f)),
+                            m.vertices.col(m.faces(2, f)));
       const double d = (q - p).squaredNorm();
       if (d < best) {
         best = d;
@@ -88,7 +93,8 @@ Vector3d ConvexObject::ClosestOnPart(const Vector3d& p, const std::string& part,
   return closest;
 }
 
-std::vector<ConvexObject::Crossing> ConvexObject::Cross(const Vector3d& p, const Vector3d& a) const {
+std::vector<ConvexObject::Crossing> ConvexObject::Cross(const Vector3d& p,
+                                                        const Vector3d& a) const {
   std::vector<Crossing> out;
   for (size_t i = 0; i < pieces_.size(); ++i) {
     const Piece& piece = pieces_[i];
@@ -113,7 +119,8 @@ std::vector<ConvexObject::Crossing> ConvexObject::Cross(const Vector3d& p, const
         c.exit_normal = piece.normals[f];
       }
     }
-    if (!misses && c.enter < c.exit && std::isfinite(c.enter) && std::isfinite(c.exit)) out.push_back(c);
+    if (!misses && c.enter < c.exit && std::isfinite(c.enter) && std::isfinite(c.exit))
+      out.push_back(c);
   }
   return out;
 }

@@ -50,13 +50,15 @@ VectorSet BuildVectors(HandKinematics& kinematics, const FingerMapping& mapping)
     if (seen) continue;
     const int tip = static_cast<int>(set.points.size());
     set.points.push_back(kinematics.Fingertip(f));
-    auto add = [&](int origin, int task, std::pair<int, int> human, VectorKind kind, const std::string& label) {
+    auto add = [&](int origin, int task, std::pair<int, int> human, VectorKind kind,
+                   const std::string& label) {
       set.vectors.push_back({origin, task, label});
       set.human.push_back(human);
       set.kinds.push_back(kind);
       set.digits.push_back(d);
     };
-    add(0, tip, {-1, 4 * d + 4}, VectorKind::kPalmToTip, fmt::format("palm→{} tip", kDigitNames[d]));
+    add(0, tip, {-1, 4 * d + 4}, VectorKind::kPalmToTip,
+        fmt::format("palm→{} tip", kDigitNames[d]));
     // The finger's last two jointed bodies' origins stand for its DIP and PIP
     // (the thumb's IP and MCP): where its chain bends.
     std::vector<int> jointed;
@@ -71,7 +73,8 @@ VectorSet BuildVectors(HandKinematics& kinematics, const FingerMapping& mapping)
     if (d == 0) {
       thumb_tip = tip;
     } else if (thumb_tip >= 0) {
-      add(thumb_tip, tip, {4, 4 * d + 4}, VectorKind::kThumbToTip, fmt::format("thumb tip→{} tip", kDigitNames[d]));
+      add(thumb_tip, tip, {4, 4 * d + 4}, VectorKind::kThumbToTip,
+          fmt::format("thumb tip→{} tip", kDigitNames[d]));
     }
   }
   return set;
@@ -90,9 +93,15 @@ std::vector<double> VectorWeights(const VectorSet& set, const GraspTypeInfo& typ
     const bool active = d == 0 || type.vf2[d];
     double weight = 1;
     switch (set.kinds[i]) {
-      case VectorKind::kPalmToTip: weight = type.palm_opposition ? 1.0 : 0.5; break;
-      case VectorKind::kPalmToJoint: weight = type.palm_opposition ? 0.5 : 0.2; break;
-      case VectorKind::kThumbToTip: weight = type.palm_opposition ? 0.3 : 3.0; break;
+      case VectorKind::kPalmToTip:
+        weight = type.palm_opposition ? 1.0 : 0.5;
+        break;
+      case VectorKind::kPalmToJoint:
+        weight = type.palm_opposition ? 0.5 : 0.2;
+        break;
+      case VectorKind::kThumbToTip:
+        weight = type.palm_opposition ? 0.3 : 3.0;
+        break;
     }
     if (!active) weight *= 0.2;
     if (set.kinds[i] == VectorKind::kThumbToTip && !type.thumb_abducted) weight *= 0.1;
@@ -110,7 +119,9 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
   motion.right_hand = bundle.hand_side != "left";
   const int T = bundle.frame_count;
   if (T == 0 || !bundle.frames[0].X_CO)
-    throw InputError("the demonstration has no object poses (X_CO): the grasp cannot be put in the object's frame");
+    throw InputError(
+        "the demonstration has no object poses (X_CO): the grasp cannot be put in the object's "
+        "frame");
   const Eigen::Isometry3d X_OC = bundle.frames[0].X_CO->inverse();
 
   // Stage 1.
@@ -133,7 +144,8 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
                           {"rms_before_mm", 1e3 * fit.rms_before},
                           {"rms_after_mm", 1e3 * fit.rms_after}};
     if (fit.calibrated)
-      for (DepthImage& d : depth) d = ApplyDepthCalibration(fit.predicted_to_observed, bundle.camera, d);
+      for (DepthImage& d : depth)
+        d = ApplyDepthCalibration(fit.predicted_to_observed, bundle.camera, d);
   }
   calibration.seconds = Since(t1);
   motion.stages.push_back(calibration);
@@ -142,8 +154,10 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
   StageReport hand_opt = NewStage("hand_opt");
   const auto t2 = Clock::now();
   const bool can_optimise = !depth.empty() && !input.hand_mask.empty();
-  if (!options.hand_opt) hand_opt.note = "off";
-  else if (!can_optimise) hand_opt.note = "the demonstration has no depth or hand mask";
+  if (!options.hand_opt)
+    hand_opt.note = "off";
+  else if (!can_optimise)
+    hand_opt.note = "the demonstration has no depth or hand mask";
   HandFrameCorrection previous;
   double scale_sum = 0, icp_before = 0, icp_after = 0, depth_before = 0, depth_after = 0;
   int optimised = 0, evaluations = 0;
@@ -214,21 +228,25 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
     result.grasp_type = *input.grasp_type;
     result.grasp_type_source = "provider";
   } else {
-    const TaxonomyDecision decision = DecideGraspType(table, input.task, input.object_category, input.part);
+    const TaxonomyDecision decision =
+        DecideGraspType(table, input.task, input.object_category, input.part);
     result.grasp_type = decision.type;
     result.grasp_type_source = decision.source;
   }
   result.mapping = InferFingerMapping(hand);
   affordance.ran = true;
-  affordance.note = fmt::format("{} ({}); fingers by {}{}", Info(result.grasp_type).name, result.grasp_type_source,
-                                result.mapping.how, options.taxonomy ? "" : "; taxonomy off: uniform weights");
+  affordance.note = fmt::format("{} ({}); fingers by {}{}", Info(result.grasp_type).name,
+                                result.grasp_type_source, result.mapping.how,
+                                options.taxonomy ? "" : "; taxonomy off: uniform weights");
   affordance.values = {{"feix_number", Info(result.grasp_type).feix_number}};
   affordance.seconds = Since(t3);
   result.stages.push_back(affordance);
 
   const ConvexObject object(input.pieces_O, input.piece_labels);
   const Eigen::Isometry3d X_GR = hand.X_RG.inverse();
-  auto palm_frame = [&](int t) { return PalmFrame(motion.keypoints_O[source[t]], motion.right_hand); };
+  auto palm_frame = [&](int t) {
+    return PalmFrame(motion.keypoints_O[source[t]], motion.right_hand);
+  };
 
   if (result.mapping.parallel_jaw) {
     // A jaw copies the pinch: the thumb and index tips' midpoint, closing
@@ -255,13 +273,15 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
     if (!options.contact) {
       contact.note = "off";
     } else {
-      const AntipodalResult antipodal = RefineAntipodal(options.antipodal, object, input.part, X_OG);
+      const AntipodalResult antipodal =
+          RefineAntipodal(options.antipodal, object, input.part, X_OG);
       contact.ran = antipodal.found;
       contact.note = antipodal.found ? "antipodal" : antipodal.reason;
-      contact.values = {{"candidates", antipodal.candidates},
-                        {"width_mm", 1e3 * antipodal.width},
-                        {"antipodal_angle_deg", antipodal.antipodal_angle * 180 / M_PI},
-                        {"moved_mm", 1e3 * (antipodal.X_OG.translation() - X_OG.translation()).norm()}};
+      contact.values = {
+          {"candidates", antipodal.candidates},
+          {"width_mm", 1e3 * antipodal.width},
+          {"antipodal_angle_deg", antipodal.antipodal_angle * 180 / M_PI},
+          {"moved_mm", 1e3 * (antipodal.X_OG.translation() - X_OG.translation()).norm()}};
       if (antipodal.found) X_OG = antipodal.X_OG;
     }
     contact.seconds = Since(t5);
@@ -276,19 +296,22 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   // Stage 4: vectors in the palm frame P (human) and G (robot).
   StageReport retarget = NewStage("retarget");
   const auto t4 = Clock::now();
-  RetargetSetup setup = MakeRetargetSetup(hand, result.mapping, result.grasp_type, options.taxonomy);
+  RetargetSetup setup =
+      MakeRetargetSetup(hand, result.mapping, result.grasp_type, options.taxonomy);
   KinematicRetargeter& retargeter = *setup.retargeter;
   HandKinematics& kinematics = retargeter.kinematics();
   const std::vector<double>& weights = setup.weights;
-  auto human_vectors = [&](int t) { return HumanVectors(setup, motion.keypoints_O[source[t]], motion.right_hand); };
+  auto human_vectors = [&](int t) {
+    return HumanVectors(setup, motion.keypoints_O[source[t]], motion.right_hand);
+  };
   // The global scale, from the grasp frame; then every frame in order, each
   // warm-started from the one before.
   RetargetOptions scale_options = options.retarget;
   scale_options.optimise_scale = true;
   scale_options.smoothness = 0;
   scale_options.max_evaluations = std::max(options.retarget.max_evaluations, 500);
-  const RetargetFrameResult at_grasp =
-      retargeter.Solve(human_vectors(grasp_frame), weights, hand.OpenJoints(), options.initial_scale, scale_options);
+  const RetargetFrameResult at_grasp = retargeter.Solve(
+      human_vectors(grasp_frame), weights, hand.OpenJoints(), options.initial_scale, scale_options);
   result.retarget_scale = at_grasp.scale;
   RetargetOptions frame_options = options.retarget;
   frame_options.optimise_scale = false;
@@ -298,7 +321,8 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   int evaluations = at_grasp.evaluations;
   double tip_error_at_grasp = 0;
   for (int t = 0; t < T; ++t) {
-    const RetargetFrameResult r = retargeter.Solve(human_vectors(t), weights, q_prev, result.retarget_scale, frame_options);
+    const RetargetFrameResult r =
+        retargeter.Solve(human_vectors(t), weights, q_prev, result.retarget_scale, frame_options);
     q[t] = r.q;
     q_prev = r.q;
     loss_sum += r.vector_loss;
@@ -338,7 +362,8 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
       if (f < 0 || (options.taxonomy && d > 0 && !type.vf2[d])) continue;
       double distance = 0;
       const Vector3d on_part = object.ClosestOnPart(k[4 * d + 4], input.part, &distance);
-      if (distance <= options.contact_distance) targets.push_back({kinematics.Fingertip(f), on_part});
+      if (distance <= options.contact_distance)
+        targets.push_back({kinematics.Fingertip(f), on_part});
     }
     // Palm opposition (the wraps): the palm is the first virtual finger and
     // must stay on the part too, or the fingertips alone drag the wrist off it.
@@ -346,14 +371,15 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
       double distance = 0;
       const Vector3d palm = PalmFrame(k, motion.right_hand).translation();
       const Vector3d on_part = object.ClosestOnPart(palm, input.part, &distance);
-      if (distance <= options.contact_distance) targets.push_back({{-1, Vector3d::Zero()}, on_part});
+      if (distance <= options.contact_distance)
+        targets.push_back({{-1, Vector3d::Zero()}, on_part});
     }
     if (targets.empty()) {
       contact.note = "no human fingertip in the task region";
     } else {
       PenetrationQuery penetration(hand, input.pieces_O);
-      const ContactRefinementResult refined =
-          RefineContacts(options.contact_refinement, kinematics, penetration, X_OR, q_grasp, targets);
+      const ContactRefinementResult refined = RefineContacts(options.contact_refinement, kinematics,
+                                                             penetration, X_OR, q_grasp, targets);
       contact.ran = true;
       double before = 0, after = 0;
       for (size_t i = 0; i < targets.size(); ++i) {
@@ -379,8 +405,8 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   return result;
 }
 
-RetargetSetup MakeRetargetSetup(const assets::HandModel& hand, const FingerMapping& mapping, GraspType type,
-                                bool taxonomy) {
+RetargetSetup MakeRetargetSetup(const assets::HandModel& hand, const FingerMapping& mapping,
+                                GraspType type, bool taxonomy) {
   HandKinematics kinematics(hand);
   const VectorSet set = BuildVectors(kinematics, mapping);
   RetargetSetup setup;
@@ -391,7 +417,8 @@ RetargetSetup MakeRetargetSetup(const assets::HandModel& hand, const FingerMappi
   return setup;
 }
 
-std::vector<Vector3d> HumanVectors(const RetargetSetup& setup, const HandKeypoints& k, bool right_hand) {
+std::vector<Vector3d> HumanVectors(const RetargetSetup& setup, const HandKeypoints& k,
+                                   bool right_hand) {
   const Eigen::Isometry3d X_PO = PalmFrame(k, right_hand).inverse();
   std::vector<Vector3d> v;
   for (const auto& [origin, task] : setup.human)

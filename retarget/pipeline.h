@@ -101,14 +101,15 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
 struct RetargetSetup {
   std::unique_ptr<KinematicRetargeter> retargeter;
   std::vector<double> weights;
-  std::vector<std::pair<int, int>> human;  // per vector: human keypoints (origin, task), −1 = P's origin
-  std::vector<bool> tip_vectors;           // per vector: palm → fingertip
+  std::vector<std::pair<int, int>>
+      human;                      // per vector: human keypoints (origin, task), −1 = P's origin
+  std::vector<bool> tip_vectors;  // per vector: palm → fingertip
 };
 RetargetSetup MakeRetargetSetup(const assets::HandModel& hand, const FingerMapping& mapping,
                                 GraspType type, bool taxonomy);
 // The human's vectors of a frame in P's axes, which stand for G's.
-std::vector<Eigen::Vector3d> HumanVectors(const RetargetSetup& setup, const HandKeypoints& keypoints,
-                                          bool right_hand);
+std::vector<Eigen::Vector3d> HumanVectors(const RetargetSetup& setup,
+                                          const HandKeypoints& keypoints, bool right_hand);
 
 // Runs stages 1-5 on one demonstration for one hand. Deterministic. Throws
 // gd::InputError when the demonstration cannot be used (no object poses,

@@ -37,7 +37,8 @@ RobustFitResult FitSimilarityRobust(const Eigen::Matrix3Xd& x, const Eigen::Matr
   for (int it = 0; it < options.iterations; ++it) {
     result.transform = FitSimilarity(x, y, result.weights, options.with_scale);
     result.iterations = it + 1;
-    for (Eigen::Index i = 0; i < n; ++i) residual(i) = (y.col(i) - result.transform(x.col(i))).norm();
+    for (Eigen::Index i = 0; i < n; ++i)
+      residual(i) = (y.col(i) - result.transform(x.col(i))).norm();
     std::copy(residual.data(), residual.data() + n, sorted.begin());
     std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
     const double sigma = std::max(options.min_sigma, 1.4826 * sorted[n / 2]);

@@ -30,7 +30,7 @@ struct RobustFitOptions {
   // (a robust spread), with Tukey's biweight: w = (1 − (r / kσ̂)²)² inside, 0
   // beyond. 4.685 is the biweight's usual tuning constant.
   double tukey_k = 4.685;
-  double min_sigma = 1e-6;  // m: a floor on σ̂, so exact fits stay finite
+  double min_sigma = 1e-6;   // m: a floor on σ̂, so exact fits stay finite
   double tolerance = 1e-12;  // stop when no weight changes by more than this
 };
 

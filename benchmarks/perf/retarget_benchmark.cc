@@ -24,7 +24,8 @@ const gd::benchmarks::MiniObject& Mug() {
   return mug;
 }
 
-gd::benchmarks::synthetic::SyntheticDemo MakeDemo(const std::string& profile, int frames, bool render) {
+gd::benchmarks::synthetic::SyntheticDemo MakeDemo(const std::string& profile, int frames,
+                                                  bool render) {
   gd::benchmarks::synthetic::SyntheticDemoOptions options;
   options.num_frames = frames;
   options.grasp_frame = frames * 2 / 3;
@@ -47,8 +48,9 @@ std::vector<HandKeypoints> KeypointsInObject(const gd::assets::DemoBundle& bundl
 void BM_RetargetFrame(benchmark::State& state, const std::string& hand_name) {
   const gd::assets::HandModel hand = gd::assets::LoadHand(hand_name);
   const std::vector<HandKeypoints> frames = KeypointsInObject(MakeDemo("clean", 120, false).bundle);
-  gd::retarget::RetargetSetup setup = gd::retarget::MakeRetargetSetup(
-      hand, gd::retarget::InferFingerMapping(hand), gd::retarget::GraspType::kPrismatic3Finger, true);
+  gd::retarget::RetargetSetup setup =
+      gd::retarget::MakeRetargetSetup(hand, gd::retarget::InferFingerMapping(hand),
+                                      gd::retarget::GraspType::kPrismatic3Finger, true);
   std::vector<std::vector<Eigen::Vector3d>> human;
   for (const HandKeypoints& k : frames) human.push_back(gd::retarget::HumanVectors(setup, k, true));
   const gd::retarget::RetargetOptions options;
@@ -62,7 +64,8 @@ void BM_RetargetFrame(benchmark::State& state, const std::string& hand_name) {
   int ratios = 0;
   int evaluations = 0;
   for (auto _ : state) {
-    const gd::retarget::RetargetFrameResult r = setup.retargeter->Solve(human[t], setup.weights, q, scale, options);
+    const gd::retarget::RetargetFrameResult r =
+        setup.retargeter->Solve(human[t], setup.weights, q, scale, options);
     evaluations += r.evaluations;
     state.PauseTiming();
     const gd::retarget::RetargetFrameResult long_solve =
@@ -74,7 +77,8 @@ void BM_RetargetFrame(benchmark::State& state, const std::string& hand_name) {
     if (t == 0) q = hand.OpenJoints();
     state.ResumeTiming();
   }
-  state.counters["frames_per_second"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["frames_per_second"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["loss_over_reference"] = ratio_sum / ratios;
   state.counters["evaluations"] = static_cast<double>(evaluations) / state.iterations();
 }
@@ -121,7 +125,8 @@ void BM_ContactRefinement(benchmark::State& state) {
   std::vector<gd::retarget::ContactTarget> targets;
   const gd::retarget::FingerMapping mapping = gd::retarget::InferFingerMapping(hand);
   for (int d = 0; d < 4; ++d)
-    targets.push_back({kinematics.Fingertip(mapping.fingertip[d]), object.ClosestOnPart(k[4 * d + 4], input.part)});
+    targets.push_back({kinematics.Fingertip(mapping.fingertip[d]),
+                       object.ClosestOnPart(k[4 * d + 4], input.part)});
   double after = 0;
   for (auto _ : state) {
     const gd::retarget::ContactRefinementResult r = gd::retarget::RefineContacts(

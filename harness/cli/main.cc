@@ -51,7 +51,8 @@ gd::results::TableColumns ColumnsOf(const std::string& text) {
   return text == "hand" ? gd::results::TableColumns::kByHand : gd::results::TableColumns::kBySplit;
 }
 
-int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options, const std::string& columns) {
+int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options,
+        const std::string& columns) {
   const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
   std::cout << gd::results::FormatTable(report.summary, gd::results::TableFormat::kMarkdown,
                                         ColumnsOf(columns));
@@ -238,9 +239,10 @@ int main(int argc, char** argv) {
     command->add_option("--shard", shard,
                         "Run the deterministic slice I of N (I/N), merge with `gdbench merge`");
     command->add_flag("!--no-progress", run_options.progress, "No progress lines on stderr");
-    command->add_option("--columns", columns,
-                        "Table column groups: split (benchmark/split), or hand (the paper's "
-                        "Tables I and II)")
+    command
+        ->add_option("--columns", columns,
+                     "Table column groups: split (benchmark/split), or hand (the paper's "
+                     "Tables I and II)")
         ->check(CLI::IsMember({"split", "hand"}));
   };
 
@@ -292,9 +294,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"md", "tex", "csv", "json"}));
   report->add_option("--group-by", group_by,
                      "Row keys (default: benchmark split hand method variant demos)");
-  report->add_option("--columns", columns,
-                     "md/tex column groups: split (benchmark/split), or hand (the paper's Tables I "
-                     "and II)")
+  report
+      ->add_option("--columns", columns,
+                   "md/tex column groups: split (benchmark/split), or hand (the paper's Tables I "
+                   "and II)")
       ->check(CLI::IsMember({"split", "hand"}));
 
   CLI::App* merge = app.add_subcommand("merge", "Merge shard outputs into one run");
@@ -505,7 +508,8 @@ int main(int argc, char** argv) {
       if (format == "md") {
         const std::string ablation = gd::results::FormatPairedTable(
             gd::results::ComparePairedVariants(gd::results::OpenRun(report_dir).LoadAll()));
-        if (!ablation.empty()) std::cout << "\nAblations, paired against the full pipeline:\n\n" << ablation;
+        if (!ablation.empty())
+          std::cout << "\nAblations, paired against the full pipeline:\n\n" << ablation;
       }
       return 0;
     }

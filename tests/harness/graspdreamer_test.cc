@@ -28,7 +28,8 @@ Suite MiniSuite(const std::string& hands, const std::string& methods, int seeds 
                     "t.yaml", base);
 }
 
-gd::harness::TrialSpec Find(const Suite& suite, const std::string& object, const std::string& task) {
+gd::harness::TrialSpec Find(const Suite& suite, const std::string& object,
+                            const std::string& task) {
   for (const gd::harness::TrialSpec& t : gd::harness::ExpandTrials(suite))
     if (t.object == object && t.task == task) return t;
   ADD_FAILURE() << "no trial " << object << " " << task;
@@ -67,15 +68,20 @@ TEST(GraspDreamerSuiteTest, BadSourcesAndKeysNameTheKey) {
     EXPECT_THAT(e.what(), HasSubstr("'blurry'"));
     EXPECT_THAT(e.what(), HasSubstr("scale-drift"));
   }
-  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: heuristic-palm-facing, demos: \"synthetic:clean\"}"),
+  EXPECT_THROW(
+      MiniSuite("[allegro]", "  - {name: heuristic-palm-facing, demos: \"synthetic:clean\"}"),
+      gd::InputError);
+  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: graspdreamer, pipeline: {hand_opt: maybe}}"),
                gd::InputError);
-  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: graspdreamer, pipeline: {hand_opt: maybe}}"), gd::InputError);
-  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: graspdreamer, pipeline: {denoise: true}}"), gd::InputError);
+  EXPECT_THROW(MiniSuite("[allegro]", "  - {name: graspdreamer, pipeline: {denoise: true}}"),
+               gd::InputError);
 }
 
 TEST(GraspDreamerTrialTest, EveryStageRunsOnAScaleDriftDemonstration) {
-  const Suite suite = MiniSuite("[allegro]", "  - {name: graspdreamer, demos: \"synthetic:scale-drift\"}");
-  const gd::results::TrialRecord record = gd::harness::RunOneTrial(suite, Find(suite, "mini-knife", "cut"));
+  const Suite suite =
+      MiniSuite("[allegro]", "  - {name: graspdreamer, demos: \"synthetic:scale-drift\"}");
+  const gd::results::TrialRecord record =
+      gd::harness::RunOneTrial(suite, Find(suite, "mini-knife", "cut"));
   ASSERT_NE(record.status, gd::results::TrialStatus::kError) << record.reason;
   EXPECT_EQ(record.demos, "scale-drift");
   // Scale-drift puts the hand 1.5-2x too far; hand_opt brings the scale back.
@@ -90,7 +96,8 @@ TEST(GraspDreamerTrialTest, EveryStageRunsOnAScaleDriftDemonstration) {
   EXPECT_TRUE(contact["ran"]);
   EXPECT_LT(contact["values"]["distance_after_mm"].get<double>(),
             contact["values"]["distance_before_mm"].get<double>());
-  for (const char* stage : {"hand_opt", "retarget", "contact"}) EXPECT_GT(record.timings.at(stage), 0) << stage;
+  for (const char* stage : {"hand_opt", "retarget", "contact"})
+    EXPECT_GT(record.timings.at(stage), 0) << stage;
 }
 
 TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
@@ -98,11 +105,14 @@ TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
   const gd::benchmarks::MiniObject mug = gd::benchmarks::BuildMiniObjects().front();
   gd::benchmarks::synthetic::SyntheticDemoOptions options;
   options.corruption = {"depth-affine", 1.0};
-  gd::benchmarks::synthetic::WriteSyntheticDemo(dir.path() / "veo" / mug.code / mug.tasks[0].task,
-                                                gd::benchmarks::synthetic::MakeSyntheticDemo(mug, mug.tasks[0], options));
+  gd::benchmarks::synthetic::WriteSyntheticDemo(
+      dir.path() / "veo" / mug.code / mug.tasks[0].task,
+      gd::benchmarks::synthetic::MakeSyntheticDemo(mug, mug.tasks[0], options));
   const Suite suite =
-      MiniSuite("[shadow]", fmt::format("  - {{name: graspdreamer, demos: \"folder:{}\"}}", (dir.path() / "veo").string()));
-  const gd::results::TrialRecord ok = gd::harness::RunOneTrial(suite, Find(suite, mug.code, mug.tasks[0].task));
+      MiniSuite("[shadow]", fmt::format("  - {{name: graspdreamer, demos: \"folder:{}\"}}",
+                                        (dir.path() / "veo").string()));
+  const gd::results::TrialRecord ok =
+      gd::harness::RunOneTrial(suite, Find(suite, mug.code, mug.tasks[0].task));
   ASSERT_NE(ok.status, gd::results::TrialStatus::kError) << ok.reason;
   EXPECT_EQ(ok.demos, "synthetic");  // the bundle's generator
   // The PNG depth went through the affine error; calibration takes it out.
@@ -111,7 +121,8 @@ TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
   EXPECT_GT(calibration["values"]["rms_before_mm"].get<double>(), 5.0);
   EXPECT_LT(calibration["values"]["rms_after_mm"].get<double>(), 3.0);
   // A pair without a bundle is that trial's error, naming the file.
-  const gd::results::TrialRecord missing = gd::harness::RunOneTrial(suite, Find(suite, "mini-knife", "cut"));
+  const gd::results::TrialRecord missing =
+      gd::harness::RunOneTrial(suite, Find(suite, "mini-knife", "cut"));
   EXPECT_EQ(missing.status, gd::results::TrialStatus::kError);
   EXPECT_EQ(missing.outcome, "invalid_input");
   EXPECT_THAT(missing.reason, HasSubstr("mini-knife/cut"));
@@ -123,9 +134,11 @@ TEST(GraspDreamerTrialTest, AFailingProviderIsTheTrialsStatusWithItsStderr) {
   gd::testing::WriteFile(dir.path() / "failing.yaml",
                          fmt::format("generator: {{command: [\"{}\"], retries: 0, cache: false}}\n",
                                      (providers / "fail.sh").string()));
-  gd::testing::WriteFile(dir.path() / "synth.yaml",
-                         fmt::format("generator: {{command: [\"{}\", \"{}\", \"{{request}}\", \"{{out}}\"], cache: false}}\n",
-                                     (providers / "synth.sh").string(), GD_GDBENCH));
+  gd::testing::WriteFile(
+      dir.path() / "synth.yaml",
+      fmt::format(
+          "generator: {{command: [\"{}\", \"{}\", \"{{request}}\", \"{{out}}\"], cache: false}}\n",
+          (providers / "synth.sh").string(), GD_GDBENCH));
   const Suite suite = MiniSuite("[allegro]", fmt::format(R"(
   - {{name: graspdreamer, demos: "providers:{}"}}
   - {{name: graspdreamer, demos: "providers:{}"}})",
@@ -171,12 +184,12 @@ TEST(GraspDreamerAblationTest, FullBeatsHandOptOffAndContactOffOnScaleDrift) {
       gd::results::ComparePairedVariants(gd::results::OpenRun(dir.path()).LoadAll());
   ASSERT_EQ(comparisons.size(), 4u);
   for (const gd::results::PairedComparison& c : comparisons) {
-    SCOPED_TRACE(fmt::format("{} {}: full {}/{}, variant {}/{}, discordant {}/{}, p {}", c.hand, c.variant,
-                             c.base_successes, c.pairs, c.successes, c.pairs, c.only_base, c.only_variant,
-                             c.p_value));
-    std::cout << fmt::format("{} {}: full {}/{}, variant {}/{}, discordant {}/{}, p {:.3g}\n", c.hand, c.variant,
-                             c.base_successes, c.pairs, c.successes, c.pairs, c.only_base, c.only_variant,
-                             c.p_value);
+    SCOPED_TRACE(fmt::format("{} {}: full {}/{}, variant {}/{}, discordant {}/{}, p {}", c.hand,
+                             c.variant, c.base_successes, c.pairs, c.successes, c.pairs,
+                             c.only_base, c.only_variant, c.p_value));
+    std::cout << fmt::format("{} {}: full {}/{}, variant {}/{}, discordant {}/{}, p {:.3g}\n",
+                             c.hand, c.variant, c.base_successes, c.pairs, c.successes, c.pairs,
+                             c.only_base, c.only_variant, c.p_value);
     EXPECT_EQ(c.pairs, 33);
     EXPECT_GT(c.base_successes, c.successes);
     EXPECT_LT(c.p_value, 0.05);

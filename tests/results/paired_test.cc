@@ -16,7 +16,8 @@ TEST(PairedTest, McNemarExactMatchesTheBinomialTail) {
   EXPECT_EQ(McNemarExactP(0, 0), 1.0);
 }
 
-TrialRecord Trial(const std::string& variant, const std::string& object, int seed_index, bool success) {
+TrialRecord Trial(const std::string& variant, const std::string& object, int seed_index,
+                  bool success) {
   TrialRecord r;
   r.trial_id = variant + object + std::to_string(seed_index);
   r.benchmark = "mini";
@@ -56,7 +57,9 @@ TEST(PairedTest, PairsTrialsThatDifferOnlyInTheVariant) {
   EXPECT_EQ(c[0].only_variant, 0);
   EXPECT_NEAR(c[0].p_value, 2.0 / 32, 1e-15);
   const std::string table = FormatPairedTable(c);
-  EXPECT_THAT(table, ::testing::HasSubstr("| graspdreamer | hand_opt=off vs full | scale-drift | allegro | 7 | 14.3"));
+  EXPECT_THAT(table,
+              ::testing::HasSubstr(
+                  "| graspdreamer | hand_opt=off vs full | scale-drift | allegro | 7 | 14.3"));
   EXPECT_THAT(table, ::testing::HasSubstr("| 5 / 0 | 0.0625 |"));
 }
 

@@ -25,7 +25,8 @@ TEST(AffordanceTest, TheBuiltinRulesDecideFromTaskObjectAndPart) {
   const TaxonomyTable table = BuiltinTaxonomyTable();
   EXPECT_EQ(DecideGraspType(table, "drink", "mug", "handle").type, GraspType::kPrismatic3Finger);
   EXPECT_EQ(DecideGraspType(table, "cut", "knife", "handle").type, GraspType::kMediumWrap);
-  EXPECT_EQ(DecideGraspType(table, "handover", "knife", "handle").type, GraspType::kPrismatic2Finger);
+  EXPECT_EQ(DecideGraspType(table, "handover", "knife", "handle").type,
+            GraspType::kPrismatic2Finger);
   EXPECT_EQ(DecideGraspType(table, "open", "bottle", "cap").type, GraspType::kTripod);
   EXPECT_EQ(DecideGraspType(table, "pour", "bottle", "body").type, GraspType::kLargeDiameter);
   const TaxonomyDecision fallback = DecideGraspType(table, "juggle", "ball", "whole");
@@ -34,7 +35,8 @@ TEST(AffordanceTest, TheBuiltinRulesDecideFromTaskObjectAndPart) {
 }
 
 TEST(AffordanceTest, RuleFileErrorsNameTheLineAndKey) {
-  const std::string bad_type = "schema: 1\nrules:\n  - {part: cap, type: Lateral}\n  - {type: MediumWrap}\n";
+  const std::string bad_type =
+      "schema: 1\nrules:\n  - {part: cap, type: Lateral}\n  - {type: MediumWrap}\n";
   try {
     ParseTaxonomyTable(bad_type, "rules.yaml");
     FAIL();
@@ -50,7 +52,8 @@ TEST(AffordanceTest, RuleFileErrorsNameTheLineAndKey) {
   } catch (const InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("must match everything"));
   }
-  EXPECT_THROW(ParseTaxonomyTable("schema: 1\nrules:\n  - {type: Tripod, colour: red}\n", "r.yaml"), InputError);
+  EXPECT_THROW(ParseTaxonomyTable("schema: 1\nrules:\n  - {type: Tripod, colour: red}\n", "r.yaml"),
+               InputError);
 }
 
 TEST(AffordanceTest, FingerMappingComesFromTheHandModel) {
@@ -62,7 +65,8 @@ TEST(AffordanceTest, FingerMappingComesFromTheHandModel) {
   // Without names, geometry finds the same thumb and finger order.
   assets::HandModel shadow = assets::LoadHand("shadow");
   const FingerMapping by_name = InferFingerMapping(shadow);
-  for (size_t i = 0; i < shadow.fingertips.size(); ++i) shadow.fingertips[i].finger = "finger_" + std::to_string(i);
+  for (size_t i = 0; i < shadow.fingertips.size(); ++i)
+    shadow.fingertips[i].finger = "finger_" + std::to_string(i);
   const FingerMapping by_geometry = InferFingerMapping(shadow);
   EXPECT_EQ(by_geometry.how, "geometry");
   EXPECT_EQ(by_geometry.fingertip, by_name.fingertip);

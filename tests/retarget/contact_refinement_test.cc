@@ -11,8 +11,9 @@ assets::TriangleMesh Box(const Eigen::Isometry3d& X, const Eigen::Vector3d& half
   assets::TriangleMesh box;
   box.vertices.resize(3, 8);
   for (int i = 0; i < 8; ++i)
-    box.vertices.col(i) = X * Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(), (i & 2 ? 1 : -1) * half.y(),
-                                              (i & 4 ? 1 : -1) * half.z());
+    box.vertices.col(i) =
+        X * Eigen::Vector3d((i & 1 ? 1 : -1) * half.x(), (i & 2 ? 1 : -1) * half.y(),
+                            (i & 4 ? 1 : -1) * half.z());
   box.faces.resize(3, 12);
   const int faces[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
                             {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
@@ -23,7 +24,8 @@ assets::TriangleMesh Box(const Eigen::Isometry3d& X, const Eigen::Vector3d& half
 
 // The deepest hand-object penetration MuJoCo finds (m, ≥ 0): an independent
 // check of the refinement's own sampled depths.
-double MujocoPenetration(const assets::HandModel& hand, const std::vector<assets::TriangleMesh>& pieces,
+double MujocoPenetration(const assets::HandModel& hand,
+                         const std::vector<assets::TriangleMesh>& pieces,
                          const Eigen::Isometry3d& X_OR, const std::vector<double>& q) {
   assets::SceneObject object;
   object.pieces = pieces;
@@ -62,9 +64,11 @@ TEST(ContactRefinementTest, LandsFingertipsOnTargetsWithoutPenetrating) {
     const HandPoint tip = kinematics.Fingertip(f);
     const Eigen::Vector3d p = kinematics.Position(tip);
     // The pad's outward normal at the tip point: from the tip body's origin through it.
-    const Eigen::Vector3d n = (p - kinematics.Position({tip.body, Eigen::Vector3d::Zero()})).normalized();
+    const Eigen::Vector3d n =
+        (p - kinematics.Position({tip.body, Eigen::Vector3d::Zero()})).normalized();
     Eigen::Isometry3d X_OB = Eigen::Isometry3d::Identity();
-    X_OB.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), n).toRotationMatrix();
+    X_OB.linear() =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitX(), n).toRotationMatrix();
     X_OB.translation() = p + 0.01 * n;
     blocks.push_back(Box(X_OB, {0.01, 0.015, 0.015}));
     targets.push_back({tip, p});
@@ -73,13 +77,15 @@ TEST(ContactRefinementTest, LandsFingertipsOnTargetsWithoutPenetrating) {
 
   // Start off the answer: two joints of each finger and the wrist.
   std::vector<double> q_start = q_true;
-  for (const char* name : {"joint_1.0", "joint_2.0", "joint_13.0", "joint_14.0"}) q_start[hand.JointIndex(name)] -= 0.15;
+  for (const char* name : {"joint_1.0", "joint_2.0", "joint_13.0", "joint_14.0"})
+    q_start[hand.JointIndex(name)] -= 0.15;
   Eigen::Isometry3d X_start = Eigen::Isometry3d::Identity();
   X_start.translation() = Eigen::Vector3d(0.006, -0.004, 0.005);
   X_start.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d::UnitY()).toRotationMatrix();
 
   PenetrationQuery penetration(hand, blocks);
-  const ContactRefinementResult r = RefineContacts({}, kinematics, penetration, X_start, q_start, targets);
+  const ContactRefinementResult r =
+      RefineContacts({}, kinematics, penetration, X_start, q_start, targets);
   ASSERT_EQ(r.distance_after.size(), 2u);
   EXPECT_GT(r.distance_before[0] + r.distance_before[1], 0.01);
   EXPECT_LT(r.distance_after[0], 0.002);

@@ -15,12 +15,16 @@ HandKeypoints TrueHand() {
   k[0] = wrist;
   const double base_x[5] = {-0.03, -0.025, 0.0, 0.02, 0.038};
   const double base_y[5] = {-0.02, -0.09, -0.095, -0.089, -0.08};
-  const double lengths[5][3] = {{0.045, 0.032, 0.026}, {0.041, 0.024, 0.021}, {0.045, 0.028, 0.023},
-                                {0.042, 0.027, 0.023}, {0.033, 0.019, 0.020}};
+  const double lengths[5][3] = {{0.045, 0.032, 0.026},
+                                {0.041, 0.024, 0.021},
+                                {0.045, 0.028, 0.023},
+                                {0.042, 0.027, 0.023},
+                                {0.033, 0.019, 0.020}};
   for (int d = 0; d < 5; ++d) {
     Eigen::Vector3d p = wrist + Eigen::Vector3d(base_x[d], base_y[d], 0);
     k[4 * d + 1] = p;
-    Eigen::Vector3d dir = d == 0 ? Eigen::Vector3d(-0.6, -0.8, 0) : Eigen::Vector3d(0.05 * (d - 2), -1, 0);
+    Eigen::Vector3d dir =
+        d == 0 ? Eigen::Vector3d(-0.6, -0.8, 0) : Eigen::Vector3d(0.05 * (d - 2), -1, 0);
     for (int s = 0; s < 3; ++s) {
       // Each segment curls a little toward the camera (−z: the palm's side).
       dir = (dir + Eigen::Vector3d(0, 0, -0.25)).normalized();
@@ -43,7 +47,8 @@ TEST(HandTrajectoryTest, RecoversAKnownScaleAndPoseFromARenderedHand) {
   // The estimate: 1.6 times too far (and large), turned 4° and shifted 6 mm.
   const double true_scale = 1 / 1.6;
   Eigen::Isometry3d true_T = Eigen::Isometry3d::Identity();
-  true_T.linear() = Eigen::AngleAxisd(4 * M_PI / 180, Eigen::Vector3d(0.2, 1, 0.3).normalized()).toRotationMatrix();
+  true_T.linear() = Eigen::AngleAxisd(4 * M_PI / 180, Eigen::Vector3d(0.2, 1, 0.3).normalized())
+                        .toRotationMatrix();
   true_T.translation() = Eigen::Vector3d(0.006, -0.003, 0.004);
   HandKeypoints estimate;
   for (int i = 0; i < 21; ++i) estimate[i] = true_T.inverse() * truth[i] / true_scale;

@@ -31,7 +31,8 @@ KinematicRetargeter AllPointsRetargeter(const assets::HandModel& hand) {
 std::vector<double> RandomJoints(const assets::HandModel& hand, std::mt19937& random) {
   std::vector<double> q;
   for (const assets::HandJoint& j : hand.joints) {
-    std::uniform_real_distribution<double> u(j.lower + 0.1 * (j.upper - j.lower), j.upper - 0.1 * (j.upper - j.lower));
+    std::uniform_real_distribution<double> u(j.lower + 0.1 * (j.upper - j.lower),
+                                             j.upper - 0.1 * (j.upper - j.lower));
     q.push_back(u(random));
   }
   return q;
@@ -83,11 +84,14 @@ TEST(KinematicRetargetTest, GradientMatchesFiniteDifferences) {
     std::vector<double> xp = x, xm = x;
     xp[k] += h;
     xm[k] -= h;
-    const double numeric = (retargeter.Objective(xp, scale, nullptr) - retargeter.Objective(xm, scale, nullptr)) / (2 * h);
+    const double numeric =
+        (retargeter.Objective(xp, scale, nullptr) - retargeter.Objective(xm, scale, nullptr)) /
+        (2 * h);
     EXPECT_NEAR(gradient[k], numeric, 1e-5 + 1e-4 * std::abs(numeric)) << hand.joints[k].name;
   }
   const double numeric_s =
-      (retargeter.Objective(x, scale + h, nullptr) - retargeter.Objective(x, scale - h, nullptr)) / (2 * h);
+      (retargeter.Objective(x, scale + h, nullptr) - retargeter.Objective(x, scale - h, nullptr)) /
+      (2 * h);
   EXPECT_NEAR(gradient.back(), numeric_s, 1e-5 + 1e-4 * std::abs(numeric_s));
   EXPECT_GT(f0, 0);
 }
