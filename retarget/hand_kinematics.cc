@@ -17,6 +17,13 @@ HandKinematics::HandKinematics(const assets::HandModel& hand)
           fmt::format("{}: joint '{}' not in the compiled hand", hand.source, joint.name));
     qpos_adr_.push_back(m->jnt_qposadr[id]);
     dof_adr_.push_back(m->jnt_dofadr[id]);
+    mj_joint_.push_back(id);
+  }
+  joints_moving_body_.resize(m->nbody);
+  for (int b = 1; b < m->nbody; ++b) {
+    for (int a = b; a > 0; a = m->body_parentid[a])
+      for (size_t j = 0; j < mj_joint_.size(); ++j)
+        if (m->jnt_bodyid[mj_joint_[j]] == a) joints_moving_body_[b].push_back(static_cast<int>(j));
   }
   auto joint_index = [&](int mj_joint) {
     for (size_t j = 0; j < hand_.joints.size(); ++j)
@@ -41,7 +48,6 @@ HandKinematics::HandKinematics(const assets::HandModel& hand)
     independent_of_joint_[j] = static_cast<int>(independent_.size());
     independent_.push_back(static_cast<int>(j));
   }
-  jac_buffer_.resize(3 * m->nv);
 }
 
 std::vector<double> HandKinematics::Expand(const double* x) const {
@@ -94,7 +100,6 @@ void HandKinematics::SetJoints(const std::vector<double>& q) {
   mjData* d = data_.get();
   for (size_t j = 0; j < q.size(); ++j) d->qpos[qpos_adr_[j]] = q[j];
   mj_kinematics(m, d);
-  mj_comPos(m, d);  // mj_jac reads cdof, which mj_kinematics leaves stale
 }
 
 Eigen::Vector3d HandKinematics::Position(const HandPoint& point) const {
@@ -107,13 +112,19 @@ Eigen::Vector3d HandKinematics::Position(const HandPoint& point) const {
 
 void HandKinematics::Jacobian(const HandPoint& point,
                               Eigen::Matrix<double, 3, Eigen::Dynamic>& J_q) const {
-  const mjModel* m = model_.get();
+  // From the joint axes and anchors mj_kinematics leaves (world = R): a
+  // hinge's column is axis × (p − anchor), a slide's its axis. Cheaper than
+  // mj_comPos + mj_jac, and only over the joints that move the body.
   J_q.setZero(3, num_joints());
   if (point.body < 0) return;
+  const mjData* d = data_.get();
   const Eigen::Vector3d p = Position(point);
-  mj_jac(m, data_.get(), jac_buffer_.data(), nullptr, p.data(), point.body);
-  for (int j = 0; j < num_joints(); ++j)
-    for (int r = 0; r < 3; ++r) J_q(r, j) = jac_buffer_[r * m->nv + dof_adr_[j]];
+  for (int j : joints_moving_body_[point.body]) {
+    const int id = mj_joint_[j];
+    const Eigen::Map<const Eigen::Vector3d> axis(d->xaxis + 3 * id), anchor(d->xanchor + 3 * id);
+    J_q.col(j) =
+        hand_.joints[j].is_slide ? Eigen::Vector3d(axis) : Eigen::Vector3d(axis.cross(p - anchor));
+  }
 }
 
 HandPoint HandKinematics::Fingertip(int index) const {

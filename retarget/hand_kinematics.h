@@ -73,7 +73,9 @@ class HandKinematics {
   std::vector<Coupling> couplings_;
   std::vector<int> independent_;
   std::vector<int> independent_of_joint_;  // −1 for followers
-  mutable std::vector<double> jac_buffer_;
+  std::vector<int> mj_joint_;              // per hand joint, its MuJoCo id
+  // Per MuJoCo body, the hand joints that move it (its own and its ancestors').
+  std::vector<std::vector<int>> joints_moving_body_;
 };
 
 }  // namespace gd::retarget

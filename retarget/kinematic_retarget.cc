@@ -52,7 +52,9 @@ double KinematicRetargeter::Objective(const std::vector<double>& x, double scale
     if (!want_gradient || r == 0) continue;
     // d SmoothL1/dr · dr/de = (r/δ or 1) · e/r.
     const Eigen::Vector3d g = w * (r < delta ? e / delta : e / r);
-    d_dq += (g.transpose() * R_GR_) * (jacobians_[v.task] - jacobians_[v.origin]);
+    const Eigen::RowVector3d gR = g.transpose() * R_GR_;
+    d_dq.noalias() += gR * jacobians_[v.task];
+    if (points_[v.origin].body >= 0) d_dq.noalias() -= gR * jacobians_[v.origin];
     d_ds -= g.dot((*human_)[i]);
   }
   for (size_t k = 0; k < x.size(); ++k) {
@@ -60,7 +62,10 @@ double KinematicRetargeter::Objective(const std::vector<double>& x, double scale
     value += options_.smoothness * dx * dx;
   }
   if (want_gradient) {
-    const Eigen::RowVectorXd d_dx = d_dq * kinematics_.ExpandJacobian(q);
+    // Without mimic joints x is q and ∂q/∂x the identity.
+    const bool coupled = x.size() != q.size();
+    const Eigen::RowVectorXd d_dx =
+        coupled ? Eigen::RowVectorXd(d_dq * kinematics_.ExpandJacobian(q)) : d_dq;
     for (size_t k = 0; k < x.size(); ++k)
       (*gradient)[k] = d_dx[k] + 2 * options_.smoothness * (x[k] - x_prev_[k]);
     if (gradient->size() > x.size()) (*gradient)[x.size()] = d_ds;

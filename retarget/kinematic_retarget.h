@@ -22,7 +22,7 @@ struct RetargetOptions {
   // λ of λ‖x − x_prev‖², in the value AND the gradient (dex-retargeting adds
   // it to the gradient only, which misleads SLSQP's line search).
   double smoothness = 4e-3;
-  double ftol_abs = 1e-7;  // NLopt stopping tolerance on the loss
+  double ftol_abs = 1e-6;  // NLopt stopping tolerance on the loss (dex-retargeting's for vectors)
   int max_evaluations = 200;
   // The global scale s of the human vectors: solved with the joints when
   // optimise_scale, else held at the value passed in.

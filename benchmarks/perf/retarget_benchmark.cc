@@ -135,6 +135,7 @@ void BM_ContactRefinement(benchmark::State& state) {
     for (double d : r.distance_after) after += d / r.distance_after.size();
   }
   state.counters["mean_distance_after_mm"] = 1e3 * after;
+  state.counters["targets"] = static_cast<double>(targets.size());
 }
 BENCHMARK(BM_ContactRefinement)->Unit(benchmark::kMillisecond);
 
