@@ -3,14 +3,19 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "assets/error.h"
 #include "assets/yaml_input.h"
 #include "render/figures.h"
 #include "render/mujoco_renderer.h"
+#include "results/run_dir.h"
+#include "results/run_store.h"
 
 namespace gd::harness {
 namespace {
@@ -238,6 +243,50 @@ void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
   info["files"] = files;
   info["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   details["render"] = info;
+}
+
+std::vector<std::filesystem::path> WriteAcrossHandsFigures(const std::filesystem::path& dir,
+                                                           const std::string& camera) {
+  namespace fs = std::filesystem;
+  std::vector<results::TrialRecord> records;
+  try {
+    records = results::OpenRun(dir).LoadAll();
+  } catch (const std::exception& e) {
+    throw InputError(e.what());
+  }
+  using Key = std::tuple<std::string, std::string, std::string, std::string, std::string,
+                         std::string, std::string>;
+  std::map<Key, std::vector<const results::TrialRecord*>> groups;
+  for (const results::TrialRecord& r : records) {
+    if (fs::is_regular_file(dir / "renders" / r.trial_id / (camera + ".png")))
+      groups[{r.benchmark, r.split, r.method, r.variant, r.demos, r.object, r.task}].push_back(&r);
+  }
+  if (groups.empty())
+    throw InputError(
+        fmt::format("{}: no trial has a '{}' view under renders/ (render.enabled, "
+                    "render.cameras)",
+                    dir.string(), camera));
+  std::vector<fs::path> written;
+  for (auto& [key, trials] : groups) {
+    std::sort(trials.begin(), trials.end(),
+              [](const auto* a, const auto* b) { return a->hand < b->hand; });
+    std::vector<render::RaycastImage> tiles;
+    std::vector<std::string> captions;
+    for (const results::TrialRecord* r : trials) {
+      tiles.push_back(render::ReadRgbPng(dir / "renders" / r->trial_id / (camera + ".png")));
+      captions.push_back(fmt::format("{}: {}", r->hand, r->outcome));
+    }
+    const auto& [benchmark, split, method, variant, demos, object, task] = key;
+    std::string name = fmt::format("{}_{}_{}_{}{}", object, task, method, variant,
+                                   demos.empty() ? "" : "_" + demos);
+    for (char& c : name)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_') c = '-';
+    const fs::path file = dir / "renders" / "figures" / (name + ".png");
+    fs::create_directories(file.parent_path());
+    render::WriteRgbPng(file, render::ComposeGrid(tiles, captions, static_cast<int>(tiles.size())));
+    written.push_back(file);
+  }
+  return written;
 }
 
 }  // namespace gd::harness

@@ -90,4 +90,14 @@ struct TrialRenderInput {
 void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
                       nlohmann::ordered_json& details);
 
+// The seed paper's "same task across hands" figures from a run's renders:
+// for every (benchmark, split, method, variant, demos, object, task) with
+// views of `camera` for at least one hand, those views side by side, each
+// captioned with the hand and the trial's outcome, written to
+// DIR/renders/figures/<object>_<task>_<method>_<variant>_<demos>.png.
+// Returns the files written. Throws gd::InputError when DIR is not a run or
+// none of its trials has such a view.
+std::vector<std::filesystem::path> WriteAcrossHandsFigures(const std::filesystem::path& dir,
+                                                           const std::string& camera);
+
 }  // namespace gd::harness

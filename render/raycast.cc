@@ -141,6 +141,25 @@ void WriteRgbPng(const std::filesystem::path& path, const RaycastImage& image) {
   Write(path, mat);
 }
 
+RaycastImage ReadRgbPng(const std::filesystem::path& path) {
+  const cv::Mat mat = cv::imread(path.string(), cv::IMREAD_COLOR);
+  if (mat.empty()) throw InputError(fmt::format("{}: missing or not an image", path.string()));
+  RaycastImage image;
+  image.width = mat.cols;
+  image.height = mat.rows;
+  image.rgb.resize(3 * static_cast<size_t>(mat.cols) * mat.rows);
+  for (int v = 0; v < mat.rows; ++v) {
+    for (int u = 0; u < mat.cols; ++u) {
+      const cv::Vec3b bgr = mat.at<cv::Vec3b>(v, u);
+      const size_t i = static_cast<size_t>(v) * mat.cols + u;
+      image.rgb[3 * i] = bgr[2];
+      image.rgb[3 * i + 1] = bgr[1];
+      image.rgb[3 * i + 2] = bgr[0];
+    }
+  }
+  return image;
+}
+
 void WriteDepthPng(const std::filesystem::path& path, const RaycastImage& image) {
   cv::Mat mat(image.height, image.width, CV_16UC1);
   for (int v = 0; v < image.height; ++v) {

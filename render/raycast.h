@@ -59,6 +59,9 @@ class RaycastScene {
 // where the label is one of `labels`, else 0. Throw gd::InputError naming the
 // path when it cannot be written.
 void WriteRgbPng(const std::filesystem::path& path, const RaycastImage& image);
+// An 8-bit colour PNG (as WriteRgbPng writes) as an RGB-only image. Throws
+// gd::InputError naming the path when it is missing or not a colour image.
+RaycastImage ReadRgbPng(const std::filesystem::path& path);
 void WriteDepthPng(const std::filesystem::path& path, const RaycastImage& image);
 void WriteMaskPng(const std::filesystem::path& path, const RaycastImage& image,
                   const std::vector<int>& labels);

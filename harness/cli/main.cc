@@ -23,6 +23,7 @@
 #include "harness/runner.h"
 #include "harness/suite.h"
 #include "harness/taskgrasp_eval.h"
+#include "harness/trial_render.h"
 #include "results/error.h"
 #include "results/paired.h"
 #include "results/run_dir.h"
@@ -356,6 +357,15 @@ int main(int argc, char** argv) {
                           "Output file (default: parts.json beside the object, where the "
                           "readers look for it)");
 
+  CLI::App* figures = app.add_subcommand(
+      "figures",
+      "Compose figures from a run's renders: each task's views across hands, side by side");
+  std::string figures_dir, figures_camera = "front";
+  figures->add_option("DIR", figures_dir, "A run folder rendered with render.enabled")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  figures->add_option("--camera", figures_camera, "Which view (a name of render.cameras)");
+
   CLI::App* demo = app.add_subcommand(
       "demo", "Demonstration bundles: demo.json, frames.npz and images (format in README)");
   demo->require_subcommand(1);
@@ -518,6 +528,11 @@ int main(int argc, char** argv) {
       gd::results::MergeRuns(dirs, merge_out);
       std::cout << gd::results::FormatTable(gd::results::SummarizeRun(merge_out),
                                             gd::results::TableFormat::kMarkdown);
+      return 0;
+    }
+    if (figures->parsed()) {
+      for (const fs::path& file : gd::harness::WriteAcrossHandsFigures(figures_dir, figures_camera))
+        std::cout << file.string() << "\n";
       return 0;
     }
     if (demo_check->parsed()) return CheckDemo(demo_dir);

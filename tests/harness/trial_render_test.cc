@@ -6,8 +6,10 @@
 #include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 #include <thread>
 
+#include "assets/error.h"
 #include "harness/runner.h"
 #include "harness/suite.h"
 #include "results/run_store.h"
@@ -54,10 +56,17 @@ TEST(TrialRenderTest, SuiteReadsTheRenderBlockAndHashesItOnlyWhenOn) {
 
 // A run with rendering on writes renders/<trial_id>/<camera>.png per trial
 // (and the video), and lists them in the trial's details.
+// The suite with Allegro beside the 2F-85, for figures across hands.
+std::string TwoHands() {
+  std::string yaml = kMiniSuite;
+  const std::string one = "hands: [robotiq-2f85]";
+  return yaml.replace(yaml.find(one), one.size(), "hands: [robotiq-2f85, allegro]");
+}
+
 TEST(TrialRenderTest, RunWritesEachTrialsViews) {
   const gd::testing::ScratchDir dir("trial_render_test");
   const gd::harness::Suite suite = ParseSuite(
-      kMiniSuite, "s.yaml", ".",
+      TwoHands(), "s.yaml", ".",
       {"render.enabled=true", "render.width=80", "render.height=60", "render.labels=true",
        "render.depth=true", "render.video=true", "render.video_fps=10"});
   gd::harness::RunOptions options;
@@ -100,6 +109,21 @@ TEST(TrialRenderTest, RunWritesEachTrialsViews) {
         fs::is_regular_file(options.out / "renders" / record.trial_id / "video/animation.png"));
     EXPECT_GT(details["render"]["video_frames"].get<int>(), 3);
   }
+
+  // The same task across hands, side by side: one figure per task, as wide
+  // as its hands' views together.
+  const std::vector<fs::path> figures = gd::harness::WriteAcrossHandsFigures(options.out, "front");
+  ASSERT_FALSE(figures.empty());
+  std::set<std::string> hands;
+  for (const auto& record : gd::results::RunStore::Open(options.out / "results.sqlite").LoadAll())
+    hands.insert(record.hand);
+  for (const fs::path& figure : figures) {
+    const cv::Mat image = cv::imread(figure.string());
+    ASSERT_FALSE(image.empty()) << figure;
+    EXPECT_EQ(image.cols, 80 * static_cast<int>(hands.size())) << figure;
+    EXPECT_GT(image.rows, 60);  // the caption band
+  }
+  EXPECT_THROW(gd::harness::WriteAcrossHandsFigures(options.out, "no-such-camera"), gd::InputError);
 }
 
 // Rendering that cannot start is a warning in the details, not an error.
