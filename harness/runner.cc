@@ -208,25 +208,61 @@ class TrialContext {
 
   // graspdreamer's demonstration of (object, task), and the human motion
   // extracted from it (stages 1-2, shared by every hand).
-  std::shared_ptr<const GraspDreamerDemo> Demo(const MethodSpec& method, const std::string& code,
-                                               const benchmarks::MiniTask& task, int seed_index) {
-    const std::string key = fmt::format("{}|{:.17g}|{}|{}|{}", method.demos.Text(),
-                                        method.demos.strength, code, task.task, seed_index);
-    return demos_.Get(key, [&] {
-      for (const benchmarks::MiniObject& o : MiniObjects())
-        if (o.code == code)
-          return LoadGraspDreamerDemo(method, o, task, seed_index, provider_cache_ / "providers");
-      throw InputError(fmt::format("mini suite: no object '{}'", code));
+  // The object of a trial as its demonstrations see it, in their frame M,
+  // and M's origin in the benchmark's object frame O (they differ by a shift
+  // on mini-taskgrasp, whose scans are centred on the cloud's mean).
+  struct DemoObject {
+    benchmarks::MiniObject object;
+    Eigen::Vector3d p_OM = Eigen::Vector3d::Zero();
+  };
+  const DemoObject& DemoObjectOf(int benchmark, const std::string& code) {
+    return demo_objects_.Get(fmt::format("{}|{}", benchmark, code), [&] {
+      const BenchmarkSpec& spec = suite_.benchmarks[benchmark];
+      const ObjectEntry& entry = Object(benchmark, code);
+      DemoObject out;
+      if (spec.name == "mini-taskgrasp") {
+        out.object = benchmarks::MiniObjectForTaskGraspName(code);
+        out.p_OM = entry.pieces.at(0).vertices.col(0) - out.object.pieces.at(0).vertices.col(0);
+        return out;
+      }
+      if (spec.name == "mini") {
+        for (const benchmarks::MiniObject& o : MiniObjects())
+          if (o.code == code) out.object = o;
+        return out;
+      }
+      // A real object: its own mesh and task table; the category is the
+      // name without its catalogue number ("124_paint_roller" → "paint_roller").
+      out.object.code = code;
+      out.object.category =
+          code.substr(code.find('_') == std::string::npos ? 0 : code.find('_') + 1);
+      out.object.pieces = entry.pieces;
+      out.object.piece_labels = entry.piece_labels;
+      out.object.tasks = entry.tasks;
+      for (const std::string& label : entry.piece_labels)
+        if (std::find(out.object.parts.begin(), out.object.parts.end(), label) ==
+            out.object.parts.end())
+          out.object.parts.push_back(label);
+      return out;
     });
   }
-  const retarget::HumanMotion& Motion(const MethodSpec& method, const std::string& code,
+  std::shared_ptr<const GraspDreamerDemo> Demo(const MethodSpec& method,
+                                               const benchmarks::MiniObject& object,
+                                               const benchmarks::MiniTask& task, int seed_index) {
+    const std::string key = fmt::format("{}|{:.17g}|{}|{}|{}", method.demos.Text(),
+                                        method.demos.strength, object.code, task.task, seed_index);
+    return demos_.Get(key, [&] {
+      return LoadGraspDreamerDemo(method, object, task, seed_index, provider_cache_ / "providers");
+    });
+  }
+  const retarget::HumanMotion& Motion(const MethodSpec& method,
+                                      const benchmarks::MiniObject& object,
                                       const benchmarks::MiniTask& task, int seed_index) {
     const std::string key =
-        fmt::format("{}|{:.17g}|{}|{}|{}|{}", method.demos.Text(), method.demos.strength, code,
-                    task.task, seed_index, method.pipeline.hand_opt);
+        fmt::format("{}|{:.17g}|{}|{}|{}|{}", method.demos.Text(), method.demos.strength,
+                    object.code, task.task, seed_index, method.pipeline.hand_opt);
     return motions_.Get(key, [&] {
       return retarget::ExtractHumanMotion(PipelineOptionsOf(method),
-                                          Demo(method, code, task, seed_index)->input);
+                                          Demo(method, object, task, seed_index)->input);
     });
   }
   const fs::path& provider_cache() const { return provider_cache_; }
@@ -242,6 +278,7 @@ class TrialContext {
  private:
   const Suite& suite_;
   const fs::path provider_cache_;
+  OnceCache<DemoObject> demo_objects_;
   OnceCache<std::shared_ptr<const GraspDreamerDemo>> demos_;
   OnceCache<retarget::HumanMotion> motions_;
   OnceCache<assets::HandModel> hands_;
@@ -273,6 +310,59 @@ nlohmann::ordered_json DirectionsJson(const std::vector<metrics::DirectionOutcom
                    {"fingers_at_end", d.fingers_at_end},
                    {"duration_s", d.duration}});
   }
+  return out;
+}
+
+struct PlannedGrasp {
+  Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
+  std::vector<double> q;  // closed at X_OR for a jaw
+};
+
+// The graspdreamer method on a trial's (object, task): its demonstration,
+// the human motion (shared by every hand), stages 3-5 for this hand, the
+// plan's grasp in the benchmark's object frame. Fills the record's demos,
+// timings per stage and the details.
+PlannedGrasp PlanGraspDreamer(const Suite& suite, const TrialSpec& trial, TrialContext& context,
+                              results::TrialRecord& record, nlohmann::ordered_json& details) {
+  const MethodSpec& method = suite.methods[trial.method];
+  const assets::HandModel& hand = context.Hand(trial.hand);
+  const ObjectEntry& object = context.Object(trial.benchmark, trial.object);
+  const benchmarks::MiniTask* task = FindTask(object, trial.task);
+  if (task == nullptr || object.piece_labels.empty())
+    throw InputError(fmt::format("object '{}': needs a part-labelled mesh and the task '{}'",
+                                 trial.object, trial.task));
+  const auto& demo_object = context.DemoObjectOf(trial.benchmark, trial.object);
+  const std::shared_ptr<const GraspDreamerDemo> demo =
+      context.Demo(method, demo_object.object, *task, trial.seed_index);
+  record.demos = demo->label;
+  const retarget::HumanMotion& motion =
+      context.Motion(method, demo_object.object, *task, trial.seed_index);
+  retarget::PipelineInput input = demo->input;
+  std::optional<retarget::TaxonomyTable> rules;
+  if (!method.pipeline.taxonomy_rules.empty()) {
+    rules = retarget::ParseTaxonomyTable(assets::ReadFileBytes(method.pipeline.taxonomy_rules),
+                                         method.pipeline.taxonomy_rules.string());
+    input.taxonomy = &*rules;
+  }
+  if (method.pipeline.grasp_type_provider)
+    input.grasp_type = AskGraspTypeProvider(*method.pipeline.grasp_type_provider, *demo,
+                                            context.provider_cache() / "providers");
+  const retarget::PipelineResult plan =
+      retarget::RetargetHumanMotion(PipelineOptionsOf(method), hand, input, motion);
+  std::vector<retarget::StageReport> stages = motion.stages;
+  stages.insert(stages.end(), plan.stages.begin(), plan.stages.end());
+  for (const retarget::StageReport& stage : stages) record.timings[stage.name] = stage.seconds;
+  details["demo"] = demo->source;
+  details["grasp_type"] = retarget::Info(plan.grasp_type).name;
+  details["grasp_type_source"] = plan.grasp_type_source;
+  details["finger_mapping"] = plan.mapping.fingertip;
+  details["stages"] = StagesJson(stages);
+  PlannedGrasp out;
+  out.X_OR = Eigen::Translation3d(demo_object.p_OM) * plan.grasp.X_OR;
+  out.q = plan.grasp.q;
+  // A jaw's plan is a pose; the hand closes there.
+  if (out.q.empty())
+    out.q = CloseHandAt(hand, {object.pieces, object.piece_labels, task->part}, out.X_OR);
   return out;
 }
 
@@ -309,11 +399,17 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
     if (task == nullptr || object.piece_labels.empty())
       throw InputError(fmt::format(
           "{}: needs a part-labelled mesh and a task part (task_parts.json)", method.name));
-    const HeuristicGraspResult plan =
-        PlanHeuristicGrasp(hand, {object.pieces, object.piece_labels, task->part});
-    X_OR = plan.X_OR;
-    q = plan.q;
-    details["plan"] = {{"status", ToString(plan.status)}, {"reason", plan.reason}};
+    if (method.name == kGraspDreamerMethod) {
+      const PlannedGrasp plan = PlanGraspDreamer(suite, trial, context, record, details);
+      X_OR = plan.X_OR;
+      q = plan.q;
+    } else {
+      const HeuristicGraspResult plan =
+          PlanHeuristicGrasp(hand, {object.pieces, object.piece_labels, task->part});
+      X_OR = plan.X_OR;
+      q = plan.q;
+      details["plan"] = {{"status", ToString(plan.status)}, {"reason", plan.reason}};
+    }
     // A free-form grasp counts as its nearest candidate (metrics/taskgrasp_protocol.h).
     const Eigen::Isometry3d X_OT = X_OR * hand.X_RG * assets::X_TG().inverse();
     const metrics::TaskGraspProtocolOptions matching;
@@ -374,6 +470,7 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
     record.metrics["pia"] = metrics::PartIdentification(cloud.contacts_per_point,
                                                         object.cloud->point_labels, task->part);
   }
+  details["seed_index"] = trial.seed_index;
   record.details_json = details.dump();
 }
 
@@ -419,40 +516,8 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
       grasp.grasp.X_WR = g.X_OR;
       grasp.grasp.q = hand.JointsFromNamed(g.joints, "dexgraspnet");
     } else if (method.name == kGraspDreamerMethod) {
-      const benchmarks::MiniTask* task = FindTask(object, trial.task);
-      if (task == nullptr)
-        throw InputError(fmt::format("object '{}' has no task '{}'", trial.object, trial.task));
-      const std::shared_ptr<const GraspDreamerDemo> demo =
-          context.Demo(method, trial.object, *task, trial.seed_index);
-      record.demos = demo->label;
-      const retarget::HumanMotion& motion =
-          context.Motion(method, trial.object, *task, trial.seed_index);
-      retarget::PipelineInput input = demo->input;
-      std::optional<retarget::TaxonomyTable> rules;
-      if (!method.pipeline.taxonomy_rules.empty()) {
-        rules = retarget::ParseTaxonomyTable(assets::ReadFileBytes(method.pipeline.taxonomy_rules),
-                                             method.pipeline.taxonomy_rules.string());
-        input.taxonomy = &*rules;
-      }
-      if (method.pipeline.grasp_type_provider)
-        input.grasp_type = AskGraspTypeProvider(*method.pipeline.grasp_type_provider, *demo,
-                                                context.provider_cache() / "providers");
-      const retarget::PipelineResult plan =
-          retarget::RetargetHumanMotion(PipelineOptionsOf(method), hand, input, motion);
-      std::vector<retarget::StageReport> stages = motion.stages;
-      stages.insert(stages.end(), plan.stages.begin(), plan.stages.end());
-      for (const retarget::StageReport& stage : stages) record.timings[stage.name] = stage.seconds;
-      grasp.grasp = {plan.grasp.X_OR, plan.grasp.q};
-      if (grasp.grasp.q.empty()) {
-        // A jaw's plan is a pose; the hand closes there.
-        grasp.grasp.q =
-            CloseHandAt(hand, {object.pieces, object.piece_labels, task->part}, plan.grasp.X_OR);
-      }
-      details["demo"] = demo->source;
-      details["grasp_type"] = retarget::Info(plan.grasp_type).name;
-      details["grasp_type_source"] = plan.grasp_type_source;
-      details["finger_mapping"] = plan.mapping.fingertip;
-      details["stages"] = StagesJson(stages);
+      const PlannedGrasp plan = PlanGraspDreamer(suite, trial, context, record, details);
+      grasp.grasp = {plan.X_OR, plan.q};
     } else {
       const benchmarks::MiniTask* task = FindTask(object, trial.task);
       if (task == nullptr)
@@ -579,8 +644,10 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
       std::vector<std::tuple<std::string, int, std::string>> units =
           name == "dataset" ? records : tasks;
       if (name == "random-candidate" && !benchmark.IsTaskGrasp()) units.clear();
-      if (name == kGraspDreamerMethod && benchmark.name != "mini") units.clear();
-      if (name == kHeuristicGraspMethod && benchmark.IsTaskGrasp()) {
+      if (name == kGraspDreamerMethod && !benchmark.IsTaskGrasp() && benchmark.name != "mini")
+        units.clear();
+      if ((name == kHeuristicGraspMethod || name == kGraspDreamerMethod) &&
+          benchmark.IsTaskGrasp()) {
         std::erase_if(units, [&](const auto& unit) {
           std::error_code ec;
           return !fs::is_regular_file(benchmark.root / "scans" / std::get<0>(unit) / "mesh.obj",

@@ -36,6 +36,14 @@ gd::harness::TrialSpec Find(const Suite& suite, const std::string& object,
   return {};
 }
 
+gd::harness::RunReport RunWithTwoThreads(const Suite& suite, const fs::path& out) {
+  gd::harness::RunOptions options;
+  options.out = out;
+  options.threads = 2;
+  options.progress = false;
+  return gd::harness::RunSuite(suite, options);
+}
+
 nlohmann::json Stage(const gd::results::TrialRecord& record, const std::string& name) {
   const nlohmann::json details = nlohmann::json::parse(record.details_json);
   for (const nlohmann::json& stage : details["stages"])
@@ -163,6 +171,34 @@ TEST(GraspDreamerTrialTest, AFailingProviderIsTheTrialsStatusWithItsStderr) {
   }
 }
 
+// On the mini suite's TaskGrasp tree the scans are centred on the cloud's
+// mean, so the plan made in the demonstration's object frame must be moved
+// into the scan's: a grasp put in the wrong frame would hold no cloud
+// points between its pads (PIA 0) and match no candidate near it.
+TEST(GraspDreamerTrialTest, GraspsLandOnTheTaskPartOfTheTaskGraspTree) {
+  gd::testing::ScratchDir dir("gd-taskgrasp");
+  const Suite suite = ParseSuite(R"(suite: t
+benchmarks: [{name: mini-taskgrasp, split: t/0}, {name: mini-taskgrasp, split: o/0}]
+hands: [robotiq-2f85]
+methods: [{name: graspdreamer, demos: "synthetic:clean"}]
+protocol: jaw-lift-shake
+)",
+                                 "t.yaml", fs::current_path());
+  const gd::harness::RunReport report = RunWithTwoThreads(suite, dir.path());
+  EXPECT_EQ(report.errors, 0);
+  const auto records = gd::results::OpenRun(dir.path()).LoadAll();
+  ASSERT_GE(records.size(), 8u);
+  int positives = 0;
+  for (const gd::results::TrialRecord& r : records) {
+    SCOPED_TRACE(r.object + " " + r.task);
+    ASSERT_TRUE(r.metrics.count("pia"));
+    EXPECT_GT(r.metrics.at("pia"), 0);
+    EXPECT_LT(nlohmann::json::parse(r.details_json)["match_distance"].get<double>(), 0.1);
+    positives += r.metrics.at("success") > 0.5;
+  }
+  EXPECT_GT(positives, static_cast<int>(records.size()) / 2);
+}
+
 // The issue's claim: with scale-drift demonstrations, the full pipeline
 // succeeds more often than without hand-trajectory optimisation and than
 // without contact refinement, for both dexterous hands, by an exact paired
@@ -174,11 +210,7 @@ TEST(GraspDreamerAblationTest, FullBeatsHandOptOffAndContactOffOnScaleDrift) {
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {hand_opt: false}}
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {contact: false}})",
                                 3);
-  gd::harness::RunOptions options;
-  options.out = dir.path();
-  options.threads = 2;
-  options.progress = false;
-  const gd::harness::RunReport report = gd::harness::RunSuite(suite, options);
+  const gd::harness::RunReport report = RunWithTwoThreads(suite, dir.path());
   EXPECT_EQ(report.errors, 0);
   const auto comparisons =
       gd::results::ComparePairedVariants(gd::results::OpenRun(dir.path()).LoadAll());
