@@ -372,7 +372,7 @@ PlannedGrasp PlanGraspDreamer(const Suite& suite, const TrialSpec& trial, TrialC
 // diagnostic checks the gripper against the cloud; objects with a mesh also
 // run the benchmark's physics protocol (metrics.physics_success).
 void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext& context,
-                       DataPool& pool, results::TrialRecord& record) {
+                       DataPool& pool, results::TrialRecord& record, const fs::path& render_out) {
   const MethodSpec& method = suite.methods[trial.method];
   const assets::HandModel& hand = context.Hand(trial.hand);
   const ObjectEntry& object = context.Object(trial.benchmark, trial.object);
@@ -391,6 +391,7 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
   Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
   std::vector<double> q;
   int chosen = -1;
+  std::vector<assets::HandState> matched;  // the top matches' candidate poses, for figures
   if (method.name == "random-candidate") {
     std::mt19937_64 random(trial.seed);
     chosen = static_cast<int>(random() % assets::kTaskGraspGraspsPerObject);
@@ -417,8 +418,11 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
         X_OT, object.candidates_X_OT, matching.rotation_length_scale);
     chosen = matches.front().first;
     nlohmann::ordered_json top = nlohmann::ordered_json::array();
-    for (size_t k = 0; k < std::min<size_t>(matching.top_matches, matches.size()); ++k)
+    for (size_t k = 0; k < std::min<size_t>(matching.top_matches, matches.size()); ++k) {
       top.push_back({{"grasp_id", matches[k].first}, {"distance", matches[k].second}});
+      matched.push_back(
+          {object.candidates_X_OT.at(matches[k].first) * assets::X_TG() * X_GR, hand.OpenJoints()});
+    }
     details["match_distance"] = matches.front().second;
     details["top_matches"] = top;
   }
@@ -453,6 +457,14 @@ void EvaluateTaskGrasp(const Suite& suite, const TrialSpec& trial, TrialContext&
     details["physics"] = {{"outcome", physics.outcome},
                           {"reason", physics.reason},
                           {"directions", DirectionsJson(physics.directions)}};
+    // Views of the grasp and, beside it, its top matched candidates (TaskGrasp's figure).
+    if (suite.render.enabled && !render_out.empty()) {
+      RenderTrialViews(suite.render,
+                       {scene.scene, data.get(), assets::HandState{X_OR, q},
+                        TaskPartGeoms(*scene.scene, object.piece_labels, task ? task->part : ""),
+                        nullptr, trial.id, render_out, matched},
+                       details);
+    }
   }
 
   // The cloud: the points between the pads (PIA) and the gripper's collisions with it.
@@ -497,7 +509,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
   };
   try {
     if (benchmark.IsTaskGrasp()) {
-      EvaluateTaskGrasp(suite, trial, context, pool, record);
+      EvaluateTaskGrasp(suite, trial, context, pool, record, render_out);
       record.timings["total"] = std::chrono::duration<double>(Clock::now() - start).count();
       return record;
     }

@@ -221,6 +221,17 @@ void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
             (fs::path("renders") / input.trial_id / (camera.name + "_label.png")).string());
       }
     }
+    if (!input.matches.empty() && input.grasp) {
+      std::vector<assets::HandState> grasps = {*input.grasp};
+      grasps.insert(grasps.end(), input.matches.begin(), input.matches.end());
+      for (const render::RigCamera& camera :
+           render::OrbitRig(center, radius, spec.cameras, k, spec.margin)) {
+        const std::string name = camera.name + "_matches.png";
+        render::WriteRgbPng(dir / name,
+                            render::RenderGraspsFigure(*r.renderer, scene, grasps, camera, d));
+        files.push_back((fs::path("renders") / input.trial_id / name).string());
+      }
+    }
     if (spec.video && input.video != nullptr && !input.video->frames().empty()) {
       // The camera stays where the rig puts it at the trial's end: a still
       // camera shows the object moving against the hand.

@@ -80,6 +80,10 @@ struct TrialRenderInput {
   const SimulationRecorder* video = nullptr;  // for video: true
   std::string trial_id;
   std::filesystem::path out;  // the run's folder: views go to out/renders/<trial_id>/
+  // Grasps to show beside `grasp` (TaskGrasp: its top matched candidates):
+  // non-empty, each camera also gets <camera>_matches.png, the object with
+  // `grasp` in FigureTint(0) and these in FigureTint(1), (2), ...
+  std::vector<assets::HandState> matches;
 };
 
 // Renders `spec.cameras` views into out/renders/<trial_id>/<camera>.png (and

@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <set>
 #include <thread>
+#include <tuple>
 
 #include "assets/error.h"
 #include "harness/runner.h"
@@ -149,6 +150,45 @@ TEST(TrialRenderTest, AFailureIsAWarning) {
   EXPECT_NE(details["render"]["warning"].get<std::string>().find("no-such-platform"),
             std::string::npos);
   EXPECT_TRUE(details["render"]["files"].empty());
+}
+
+}  // namespace
+
+namespace {
+
+// TaskGrasp trials are rendered too, with the seed paper's figure beside the
+// views: the grasp and its top-3 matched candidates, each hand in its tint.
+TEST(TrialRenderTest, TaskGraspTrialsShowTheirTopMatches) {
+  const gd::testing::ScratchDir dir("trial_render_taskgrasp");
+  const gd::harness::Suite suite =
+      ParseSuite(R"(suite: tg
+benchmarks: [{name: mini-taskgrasp, split: t/0}]
+hands: [robotiq-2f85]
+methods: [heuristic-palm-facing]
+protocol: jaw-lift-shake
+)",
+                 "s.yaml", ".", {"render.enabled=true", "render.width=80", "render.height=60"});
+  gd::harness::RunOptions options;
+  options.out = dir.path() / "out";
+  options.progress = false;
+  ASSERT_GT(gd::harness::RunSuite(suite, options).ran, 0);
+  for (const gd::results::TrialRecord& record :
+       gd::results::RunStore::Open(options.out / "results.sqlite").LoadAll()) {
+    const fs::path views = options.out / "renders" / record.trial_id;
+    const cv::Mat grasp = cv::imread((views / "front.png").string());
+    const cv::Mat matches = cv::imread((views / "front_matches.png").string());
+    ASSERT_FALSE(grasp.empty()) << record.details_json;
+    ASSERT_FALSE(matches.empty()) << record.details_json;
+    // The first tint and at least one other both show.
+    std::set<std::tuple<int, int, int>> colours;
+    for (int v = 0; v < matches.rows; ++v)
+      for (int u = 0; u < matches.cols; ++u) {
+        const cv::Vec3b c = matches.at<cv::Vec3b>(v, u);
+        colours.insert({c[0] / 64, c[1] / 64, c[2] / 64});
+      }
+    EXPECT_GE(colours.size(), 4u);  // background, object, two tints at least
+    EXPECT_GT(cv::norm(grasp, matches, cv::NORM_L1), 0);
+  }
 }
 
 }  // namespace
