@@ -6,6 +6,9 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
 
 #include "assets/demo_bundle.h"
 #include "assets/npy.h"
@@ -126,6 +129,45 @@ TEST(DemoGenerationTest, AFailingHandEstimatorFailsTheTryWithItsReason) {
               gd::harness::ReadDemoGenerationSpec(dir.path() / "bad.yaml");
             }).find("key 'depth': needs 'hands'"),
             std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+// The same model outputs through the command line: `gdbench demo import`
+// builds a bundle that `gdbench demo check` passes, with the keypoints in
+// the camera frame; a missing HaMeR folder is bad input (exit 2).
+TEST(DemoImportCliTest, BuildsACheckedBundleFromTheModelsFiles) {
+  gd::testing::ScratchDir dir("demo_import_cli");
+  std::vector<Eigen::Vector3d> keypoints;
+  const fs::path prepared = PrepareModelOutputs(dir.path() / "prepared", keypoints);
+  const fs::path out = dir.path() / "bundle";
+  const std::string import = fmt::format(
+      "'{}' demo import --hamer '{}' --depth '{}' --depth-units metres --frames '{}' --task drink "
+      "--object mini-mug --part handle --generator test-video-model --grasp-frame 1 --out '{}' "
+      "2> '{}'",
+      GD_GDBENCH, (prepared / "hamer").string(), (prepared / "depth/depths.npz").string(),
+      (prepared / "video/frames").string(), out.string(), (dir.path() / "stderr.txt").string());
+  ASSERT_EQ(std::system(import.c_str()), 0) << gd::testing::ReadFile(dir.path() / "stderr.txt");
+  EXPECT_EQ(std::system(
+                fmt::format("'{}' demo check '{}' > /dev/null", GD_GDBENCH, out.string()).c_str()),
+            0);
+  const gd::assets::DemoBundle bundle = gd::assets::ReadDemoBundle(out);
+  EXPECT_EQ(bundle.frame_count, kFrames);
+  EXPECT_EQ(bundle.generator, "test-video-model");
+  EXPECT_TRUE(bundle.has_rgb && bundle.has_depth);
+  for (int k = 0; k < 21; ++k) {
+    EXPECT_NEAR(
+        (bundle.frames[0].keypoints_C[k] - keypoints[k] - Eigen::Vector3d(0, 0, 39.0625)).norm(), 0,
+        1e-9);
+  }
+  const int missing = std::system(
+      fmt::format("'{}' demo import --hamer '{}' --task t --object o --part p --generator g "
+                  "--grasp-frame 0 --out '{}' 2> /dev/null",
+                  GD_GDBENCH, (dir.path() / "nowhere").string(), (dir.path() / "b2").string())
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(missing), 2);
 }
 
 }  // namespace
