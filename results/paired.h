@@ -35,4 +35,23 @@ std::vector<PairedComparison> ComparePairedVariants(const std::vector<TrialRecor
 // are none.
 std::string FormatPairedTable(const std::vector<PairedComparison>& comparisons);
 
+// Two runs of the same suite (design: `gdbench compare`), trial by trial:
+// pairs are trials with the same trial_id (a content hash of what the trial
+// is, so the same trial in both runs) that are not errors in either and have
+// a success value in both; one comparison per (benchmark, split, method,
+// demos, hand, variant) group, with run A as the base (base_successes,
+// only_base) and run B as the variant. `variant` and `base_variant` hold the
+// group's variant.
+std::vector<PairedComparison> ComparePairedRuns(const std::vector<TrialRecord>& run_a,
+                                                const std::vector<TrialRecord>& run_b);
+
+// A regression: B succeeds less often than A with p < alpha.
+bool IsRegression(const PairedComparison& c, double alpha = 0.05);
+
+// Markdown, one line per group: Success in B and in A over the pairs (Wilson
+// 95 % intervals), the difference, the discordant counts, p, and
+// "regression" where IsRegression.
+std::string FormatRunComparison(const std::vector<PairedComparison>& comparisons,
+                                double alpha = 0.05);
+
 }  // namespace gd::results

@@ -357,6 +357,20 @@ int main(int argc, char** argv) {
                           "Output file (default: parts.json beside the object, where the "
                           "readers look for it)");
 
+  CLI::App* compare = app.add_subcommand(
+      "compare",
+      "Compare two runs of a suite trial by trial; exit 1 when B's success is significantly lower");
+  std::string compare_a, compare_b;
+  double compare_alpha = 0.05;
+  compare->add_option("DIR_A", compare_a, "The baseline run")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  compare->add_option("DIR_B", compare_b, "The run to judge")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  compare->add_option("--alpha", compare_alpha, "Significance level of the exact McNemar test")
+      ->check(CLI::Range(0.0, 1.0));
+
   CLI::App* figures = app.add_subcommand(
       "figures",
       "Compose figures from a run's renders: each task's views across hands, side by side");
@@ -529,6 +543,24 @@ int main(int argc, char** argv) {
       std::cout << gd::results::FormatTable(gd::results::SummarizeRun(merge_out),
                                             gd::results::TableFormat::kMarkdown);
       return 0;
+    }
+    if (compare->parsed()) {
+      const auto comparisons = gd::results::ComparePairedRuns(
+          gd::results::OpenRun(compare_a).LoadAll(), gd::results::OpenRun(compare_b).LoadAll());
+      if (comparisons.empty()) {
+        throw gd::InputError(
+            fmt::format("{} and {}: no trial of one is in the other (the same "
+                        "suite gives the same trial ids)",
+                        compare_a, compare_b));
+      }
+      std::cout << gd::results::FormatRunComparison(comparisons, compare_alpha);
+      const auto regressions =
+          std::count_if(comparisons.begin(), comparisons.end(),
+                        [&](const auto& c) { return gd::results::IsRegression(c, compare_alpha); });
+      std::cerr << fmt::format(
+          "gdbench: {} group(s) compared, {} significant regression(s) at p < {}\n",
+          comparisons.size(), regressions, compare_alpha);
+      return regressions > 0 ? 1 : 0;
     }
     if (figures->parsed()) {
       for (const fs::path& file : gd::harness::WriteAcrossHandsFigures(figures_dir, figures_camera))

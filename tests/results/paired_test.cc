@@ -65,3 +65,34 @@ TEST(PairedTest, PairsTrialsThatDifferOnlyInTheVariant) {
 
 }  // namespace
 }  // namespace gd::results
+
+namespace gd::results {
+namespace {
+
+TEST(PairedTest, RunsPairByTrialIdAndFlagARegression) {
+  // Run A holds 8 of 10; run B the same trials, 2 of 10; a trial only in B
+  // and an error in A are left out.
+  std::vector<TrialRecord> a, b;
+  for (int i = 0; i < 10; ++i) {
+    a.push_back(Trial("full", "o" + std::to_string(i), 0, i < 8));
+    b.push_back(Trial("full", "o" + std::to_string(i), 0, i < 2));
+  }
+  b.push_back(Trial("full", "new", 0, true));
+  a[9].status = TrialStatus::kError;
+  const std::vector<PairedComparison> c = ComparePairedRuns(a, b);
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].pairs, 9);
+  EXPECT_EQ(c[0].base_successes, 8);
+  EXPECT_EQ(c[0].successes, 2);
+  EXPECT_EQ(c[0].only_base, 6);
+  EXPECT_EQ(c[0].only_variant, 0);
+  EXPECT_NEAR(c[0].p_value, 2.0 / 64, 1e-15);
+  EXPECT_TRUE(IsRegression(c[0]));
+  EXPECT_FALSE(IsRegression(c[0], 0.01));
+  EXPECT_THAT(FormatRunComparison(c), ::testing::HasSubstr("| 6 / 0 | 0.0313 regression |"));
+  // The other way round B is better: no regression.
+  EXPECT_FALSE(IsRegression(ComparePairedRuns(b, a)[0]));
+}
+
+}  // namespace
+}  // namespace gd::results
