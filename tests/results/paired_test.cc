@@ -34,6 +34,16 @@ TrialRecord Trial(const std::string& variant, const std::string& object, int see
   return r;
 }
 
+void ExpectCounts(const PairedComparison& c, int pairs, int base_successes, int successes,
+                  int only_base, int only_variant, double p) {
+  EXPECT_EQ(c.pairs, pairs);
+  EXPECT_EQ(c.base_successes, base_successes);
+  EXPECT_EQ(c.successes, successes);
+  EXPECT_EQ(c.only_base, only_base);
+  EXPECT_EQ(c.only_variant, only_variant);
+  EXPECT_NEAR(c.p_value, p, 1e-15);
+}
+
 TEST(PairedTest, PairsTrialsThatDifferOnlyInTheVariant) {
   std::vector<TrialRecord> records;
   // Seven units: full succeeds on all but one; hand_opt=off on only one,
@@ -50,12 +60,7 @@ TEST(PairedTest, PairsTrialsThatDifferOnlyInTheVariant) {
   const std::vector<PairedComparison> c = ComparePairedVariants(records);
   ASSERT_EQ(c.size(), 1u);
   EXPECT_EQ(c[0].variant, "hand_opt=off");
-  EXPECT_EQ(c[0].pairs, 7);
-  EXPECT_EQ(c[0].base_successes, 6);
-  EXPECT_EQ(c[0].successes, 1);
-  EXPECT_EQ(c[0].only_base, 5);
-  EXPECT_EQ(c[0].only_variant, 0);
-  EXPECT_NEAR(c[0].p_value, 2.0 / 32, 1e-15);
+  ExpectCounts(c[0], 7, 6, 1, 5, 0, 2.0 / 32);
   const std::string table = FormatPairedTable(c);
   EXPECT_THAT(table,
               ::testing::HasSubstr(
@@ -81,12 +86,7 @@ TEST(PairedTest, RunsPairByTrialIdAndFlagARegression) {
   a[9].status = TrialStatus::kError;
   const std::vector<PairedComparison> c = ComparePairedRuns(a, b);
   ASSERT_EQ(c.size(), 1u);
-  EXPECT_EQ(c[0].pairs, 9);
-  EXPECT_EQ(c[0].base_successes, 8);
-  EXPECT_EQ(c[0].successes, 2);
-  EXPECT_EQ(c[0].only_base, 6);
-  EXPECT_EQ(c[0].only_variant, 0);
-  EXPECT_NEAR(c[0].p_value, 2.0 / 64, 1e-15);
+  ExpectCounts(c[0], 9, 8, 2, 6, 0, 2.0 / 64);
   EXPECT_TRUE(IsRegression(c[0]));
   EXPECT_FALSE(IsRegression(c[0], 0.01));
   EXPECT_THAT(FormatRunComparison(c), ::testing::HasSubstr("| 6 / 0 | 0.0313 regression |"));
