@@ -18,4 +18,4 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${_rules}")
 gd_add_module(retarget
   SOURCES ${_rules_source}
   DEPS gd_assets
-  PRIVATE_DEPS NLopt::nlopt fcl embree fmt::fmt yaml-cpp)
+  PRIVATE_DEPS NLopt::nlopt embree fmt::fmt yaml-cpp)

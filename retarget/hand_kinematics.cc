@@ -16,7 +16,6 @@ HandKinematics::HandKinematics(const assets::HandModel& hand)
       throw InputError(
           fmt::format("{}: joint '{}' not in the compiled hand", hand.source, joint.name));
     qpos_adr_.push_back(m->jnt_qposadr[id]);
-    dof_adr_.push_back(m->jnt_dofadr[id]);
     mj_joint_.push_back(id);
   }
   joints_moving_body_.resize(m->nbody);

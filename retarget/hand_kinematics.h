@@ -69,7 +69,7 @@ class HandKinematics {
   assets::HandModel hand_;
   assets::ModelPtr model_;
   assets::DataPtr data_;
-  std::vector<int> qpos_adr_, dof_adr_;
+  std::vector<int> qpos_adr_;
   std::vector<Coupling> couplings_;
   std::vector<int> independent_;
   std::vector<int> independent_of_joint_;  // −1 for followers

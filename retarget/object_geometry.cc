@@ -26,26 +26,6 @@ ConvexObject::ConvexObject(const std::vector<assets::TriangleMesh>& pieces_O,
   }
 }
 
-double ConvexObject::Depth(const Vector3d& p, Vector3d* normal) const {
-  double deepest = -std::numeric_limits<double>::infinity();
-  for (const Piece& piece : pieces_) {
-    double outside = -std::numeric_limits<double>::infinity();
-    Vector3d n_best = Vector3d::UnitZ();
-    for (size_t f = 0; f < piece.normals.size(); ++f) {
-      const double s = piece.normals[f].dot(p) - piece.offsets[f];
-      if (s > outside) {
-        outside = s;
-        n_best = piece.normals[f];
-      }
-    }
-    if (-outside > deepest) {
-      deepest = -outside;
-      if (normal) *normal = n_best;
-    }
-  }
-  return deepest;
-}
-
 namespace {
 // Ericson, Real-Time Collision Detection, §5.1.5: the closest point of a triangle.
 Vector3d ClosestOnTriangle(const Vector3d& p, const Vector3d& a, const Vector3d& b,

@@ -8,18 +8,12 @@
 
 namespace gd::retarget {
 
-// An object as convex pieces (frame O, m), for the refinement stages: signed
-// depth inside (exact for convex pieces, from their face planes), closest
-// surface points, and line clipping.
+// An object as convex pieces (frame O, m), for the refinement stages:
+// closest surface points, and line clipping against the pieces' face planes.
 class ConvexObject {
  public:
   ConvexObject(const std::vector<assets::TriangleMesh>& pieces_O,
                const std::vector<std::string>& labels);
-
-  // How deep p lies inside the object (m, > 0 inside; ≤ 0 outside, where
-  // the value is only a lower bound of the distance), with the outward
-  // normal of the face that decides it.
-  double Depth(const Eigen::Vector3d& p_O, Eigen::Vector3d* normal = nullptr) const;
 
   // The closest point on the surface of the pieces labelled `part` ("" =
   // all) and its distance (m).
