@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include "assets/error.h"
+#include "assets/joint_coupling.h"
 #include "assets/scene.h"
 #include "metrics/hand_object_distance.h"
 #include "metrics/object_distance.h"
@@ -76,13 +77,7 @@ std::pair<double, double> Extent(const Eigen::Matrix3Xd& points, const Vector3d&
 // What a hand geom can meet.
 enum Surface { kPart = 0, kOther = 1, kTable = 2, kNumSurfaces = 3 };
 
-// A joint whose value another follows through a joint equality:
-// q_follower - q0_follower = sum_k coef_k (q_leader - q0_leader)^k.
-struct Coupling {
-  int follower = -1, leader = -1;  // HandModel::joints indices; leader -1: a constant
-  double follower_ref = 0, leader_ref = 0;
-  double coef[5] = {0, 0, 0, 0, 0};
-};
+using assets::JointCoupling;
 
 // The hand in a scene with the object fixed (and the table below it), for
 // kinematic queries: poses are written straight into qpos and
@@ -125,41 +120,20 @@ class SearchScene {
 
     for (size_t j = 0; j < hand.joints.size(); ++j)
       joint_id_.push_back(assets::JointId(m, hand.joints[j].name));
-    for (int e = 0; e < m->neq; ++e) {
-      if (m->eq_type[e] != mjEQ_JOINT || !m->eq_active[e]) continue;
-      Coupling c;
-      c.follower = HandJoint(m->eq_obj1id[e]);
-      c.leader = m->eq_obj2id[e] >= 0 ? HandJoint(m->eq_obj2id[e]) : -1;
-      if (c.follower < 0) continue;
-      c.follower_ref = m->qpos0[m->jnt_qposadr[m->eq_obj1id[e]]];
-      if (c.leader >= 0) c.leader_ref = m->qpos0[m->jnt_qposadr[m->eq_obj2id[e]]];
-      std::copy(m->eq_data + mjNEQDATA * e, m->eq_data + mjNEQDATA * e + 5, c.coef);
-      couplings_.push_back(c);
-    }
+    couplings_ = assets::FindJointCouplings(m, joint_id_);
   }
 
   const assets::CompiledScene& scene() const { return scene_; }
   const mjModel* model() const { return scene_.model.get(); }
   const mjData* data() const { return data_.get(); }
-  const std::vector<Coupling>& couplings() const { return couplings_; }
+  const std::vector<JointCoupling>& couplings() const { return couplings_; }
   int joint_id(int j) const { return joint_id_[j]; }
   bool is_hand_body(int b) const { return hand_body_[b]; }
 
-  // Solves the joint equalities in order, as often as there are couplings, so
-  // chains (left driver follows right driver, left follower the left driver) settle.
+  // The joint equalities solved (left driver follows right driver, left
+  // follower the left driver).
   std::vector<double> Coupled(std::vector<double> q) const {
-    for (size_t pass = 0; pass < couplings_.size(); ++pass) {
-      for (const Coupling& c : couplings_) {
-        const double x = c.leader >= 0 ? q[c.leader] - c.leader_ref : 0;
-        double y = 0, power = 1;
-        for (double k : c.coef) {
-          y += k * power;
-          power *= x;
-        }
-        q[c.follower] = c.follower_ref + y;
-      }
-    }
-    return q;
+    return assets::ApplyJointCouplings(couplings_, std::move(q));
   }
 
   // Places the hand (joints already coupled) and runs the kinematics.
@@ -257,12 +231,6 @@ class SearchScene {
     }
   }
 
-  int HandJoint(int model_joint) const {
-    for (size_t j = 0; j < joint_id_.size(); ++j)
-      if (joint_id_[j] == model_joint) return static_cast<int>(j);
-    return -1;
-  }
-
   assets::CompiledScene scene_;
   assets::DataPtr data_;
   std::vector<int> piece_surface_;
@@ -272,7 +240,7 @@ class SearchScene {
   std::vector<std::array<double, kNumSurfaces>> distance_;
   std::vector<Vector3d> part_point_;
   std::vector<int> joint_id_;
-  std::vector<Coupling> couplings_;
+  std::vector<JointCoupling> couplings_;
   double margin_ = -1;
 };
 
@@ -308,7 +276,7 @@ ClosingPlan FindClosingJoints(SearchScene& search, const assets::HandModel& hand
   const int num_joints = static_cast<int>(hand.joints.size());
   const int num_tips = static_cast<int>(hand.fingertips.size());
   std::vector<bool> dependent(num_joints, false);
-  for (const Coupling& c : search.couplings()) dependent[c.follower] = true;
+  for (const JointCoupling& c : search.couplings()) dependent[c.follower] = true;
 
   // Bodies each joint moves, with what follows it.
   std::vector<std::vector<bool>> moves(num_joints, std::vector<bool>(m->nbody, false));
@@ -324,7 +292,7 @@ ClosingPlan FindClosingJoints(SearchScene& search, const assets::HandModel& hand
     }
   }
   for (size_t pass = 0; pass < search.couplings().size(); ++pass) {
-    for (const Coupling& c : search.couplings()) {
+    for (const JointCoupling& c : search.couplings()) {
       if (c.leader < 0) continue;
       for (int b = 0; b < m->nbody; ++b)
         moves[c.leader][b] = moves[c.leader][b] || moves[c.follower][b];

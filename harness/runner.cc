@@ -591,7 +591,7 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
           suite.render,
           {scene.scene, data.get(), grasp.grasp,
            TaskPartGeoms(*scene.scene, object.piece_labels, part_task ? part_task->part : ""),
-           &recorder, trial.id, render_out},
+           &recorder, trial.id, render_out, {}},
           details);
     }
     record.details_json = details.dump();

@@ -24,65 +24,29 @@ HandKinematics::HandKinematics(const assets::HandModel& hand)
       for (size_t j = 0; j < mj_joint_.size(); ++j)
         if (m->jnt_bodyid[mj_joint_[j]] == a) joints_moving_body_[b].push_back(static_cast<int>(j));
   }
-  auto joint_index = [&](int mj_joint) {
-    for (size_t j = 0; j < hand_.joints.size(); ++j)
-      if (assets::JointId(m, hand_.joints[j].name) == mj_joint) return static_cast<int>(j);
-    return -1;
-  };
-  independent_of_joint_.assign(hand_.joints.size(), 0);
-  for (int e = 0; e < m->neq; ++e) {
-    if (m->eq_type[e] != mjEQ_JOINT || !m->eq_active[e]) continue;
-    Coupling c;
-    c.follower = joint_index(m->eq_obj1id[e]);
-    if (c.follower < 0) continue;
-    c.leader = m->eq_obj2id[e] >= 0 ? joint_index(m->eq_obj2id[e]) : -1;
-    c.follower_ref = m->qpos0[m->jnt_qposadr[m->eq_obj1id[e]]];
-    if (c.leader >= 0) c.leader_ref = m->qpos0[m->jnt_qposadr[m->eq_obj2id[e]]];
-    std::copy(m->eq_data + mjNEQDATA * e, m->eq_data + mjNEQDATA * e + 5, c.coef);
-    couplings_.push_back(c);
-    independent_of_joint_[c.follower] = -1;
-  }
-  for (size_t j = 0; j < hand_.joints.size(); ++j) {
-    if (independent_of_joint_[j] < 0) continue;
-    independent_of_joint_[j] = static_cast<int>(independent_.size());
-    independent_.push_back(static_cast<int>(j));
-  }
+  couplings_ = assets::FindJointCouplings(m, mj_joint_);
+  std::vector<bool> follower(hand_.joints.size(), false);
+  for (const assets::JointCoupling& c : couplings_) follower[c.follower] = true;
+  for (size_t j = 0; j < hand_.joints.size(); ++j)
+    if (!follower[j]) independent_.push_back(static_cast<int>(j));
 }
 
 std::vector<double> HandKinematics::Expand(const double* x) const {
   std::vector<double> q(hand_.joints.size(), 0.0);
   for (size_t k = 0; k < independent_.size(); ++k) q[independent_[k]] = x[k];
-  // As often as there are couplings, so chains (a follower's leader is itself a follower) settle.
-  for (size_t pass = 0; pass < couplings_.size(); ++pass) {
-    for (const Coupling& c : couplings_) {
-      const double u = c.leader >= 0 ? q[c.leader] - c.leader_ref : 0;
-      double y = 0, power = 1;
-      for (double k : c.coef) {
-        y += k * power;
-        power *= u;
-      }
-      q[c.follower] = c.follower_ref + y;
-    }
-  }
-  return q;
+  return assets::ApplyJointCouplings(couplings_, std::move(q));
 }
 
 Eigen::MatrixXd HandKinematics::ExpandJacobian(const std::vector<double>& q) const {
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(num_joints(), independent_.size());
   for (size_t k = 0; k < independent_.size(); ++k) D(independent_[k], k) = 1;
   for (size_t pass = 0; pass < couplings_.size(); ++pass) {
-    for (const Coupling& c : couplings_) {
+    for (const assets::JointCoupling& c : couplings_) {
       if (c.leader < 0) {
         D.row(c.follower).setZero();
         continue;
       }
-      const double u = q[c.leader] - c.leader_ref;
-      double slope = 0, power = 1;
-      for (int k = 1; k < 5; ++k) {
-        slope += k * c.coef[k] * power;
-        power *= u;
-      }
-      D.row(c.follower) = slope * D.row(c.leader);
+      D.row(c.follower) = assets::CouplingSlope(c, q) * D.row(c.leader);
     }
   }
   return D;

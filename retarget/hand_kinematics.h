@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "assets/hand_model.h"
+#include "assets/joint_coupling.h"
 #include "assets/mujoco_util.h"
 
 namespace gd::retarget {
@@ -61,19 +62,13 @@ class HandKinematics {
   }
 
  private:
-  struct Coupling {
-    int follower = -1, leader = -1;  // joint indices; leader −1: a constant
-    double follower_ref = 0, leader_ref = 0;
-    double coef[5] = {0, 0, 0, 0, 0};
-  };
   assets::HandModel hand_;
   assets::ModelPtr model_;
   assets::DataPtr data_;
   std::vector<int> qpos_adr_;
-  std::vector<Coupling> couplings_;
+  std::vector<assets::JointCoupling> couplings_;
   std::vector<int> independent_;
-  std::vector<int> independent_of_joint_;  // −1 for followers
-  std::vector<int> mj_joint_;              // per hand joint, its MuJoCo id
+  std::vector<int> mj_joint_;  // per hand joint, its MuJoCo id
   // Per MuJoCo body, the hand joints that move it (its own and its ancestors').
   std::vector<std::vector<int>> joints_moving_body_;
 };
