@@ -266,6 +266,12 @@ class TrialContext {
     });
   }
   const fs::path& provider_cache() const { return provider_cache_; }
+  // A user's grasp-type rules file, read once for every trial.
+  const retarget::TaxonomyTable& TaxonomyRules(const fs::path& path) {
+    return taxonomy_rules_.Get(path.string(), [&] {
+      return retarget::ParseTaxonomyTable(assets::ReadFileBytes(path), path.string());
+    });
+  }
 
   std::map<std::string, std::string> InputHashes() {
     std::map<std::string, std::string> hashes;
@@ -279,6 +285,7 @@ class TrialContext {
   const Suite& suite_;
   const fs::path provider_cache_;
   OnceCache<DemoObject> demo_objects_;
+  OnceCache<retarget::TaxonomyTable> taxonomy_rules_;
   OnceCache<std::shared_ptr<const GraspDreamerDemo>> demos_;
   OnceCache<retarget::HumanMotion> motions_;
   OnceCache<assets::HandModel> hands_;
@@ -338,12 +345,8 @@ PlannedGrasp PlanGraspDreamer(const Suite& suite, const TrialSpec& trial, TrialC
   const retarget::HumanMotion& motion =
       context.Motion(method, demo_object.object, *task, trial.seed_index);
   retarget::PipelineInput input = demo->input;
-  std::optional<retarget::TaxonomyTable> rules;
-  if (!method.pipeline.taxonomy_rules.empty()) {
-    rules = retarget::ParseTaxonomyTable(assets::ReadFileBytes(method.pipeline.taxonomy_rules),
-                                         method.pipeline.taxonomy_rules.string());
-    input.taxonomy = &*rules;
-  }
+  if (!method.pipeline.taxonomy_rules.empty())
+    input.taxonomy = &context.TaxonomyRules(method.pipeline.taxonomy_rules);
   if (method.pipeline.grasp_type_provider)
     input.grasp_type = AskGraspTypeProvider(*method.pipeline.grasp_type_provider, *demo,
                                             context.provider_cache() / "providers");
@@ -589,9 +592,14 @@ results::TrialRecord Evaluate(const Suite& suite, const TrialSpec& trial, TrialC
       const benchmarks::MiniTask* part_task = FindTask(object, trial.task);
       RenderTrialViews(
           suite.render,
-          {scene.scene, data.get(), grasp.grasp,
+          {scene.scene,
+           data.get(),
+           grasp.grasp,
            TaskPartGeoms(*scene.scene, object.piece_labels, part_task ? part_task->part : ""),
-           &recorder, trial.id, render_out, {}},
+           &recorder,
+           trial.id,
+           render_out,
+           {}},
           details);
     }
     record.details_json = details.dump();

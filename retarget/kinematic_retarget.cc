@@ -6,13 +6,12 @@
 
 namespace gd::retarget {
 
-KinematicRetargeter::KinematicRetargeter(const assets::HandModel& hand,
-                                         std::vector<HandPoint> points,
+KinematicRetargeter::KinematicRetargeter(HandKinematics kinematics, std::vector<HandPoint> points,
                                          std::vector<RetargetVector> vectors)
-    : kinematics_(hand),
+    : kinematics_(std::move(kinematics)),
       points_(std::move(points)),
       vectors_(std::move(vectors)),
-      R_GR_(hand.X_RG.linear().transpose()) {
+      R_GR_(kinematics_.hand().X_RG.linear().transpose()) {
   jacobians_.resize(points_.size());
   positions_.resize(points_.size());
 }

@@ -49,7 +49,9 @@ struct RetargetFrameResult {
 // with NLopt's LD_SLSQP with analytic gradients, from x_prev (warm start).
 class KinematicRetargeter {
  public:
-  KinematicRetargeter(const assets::HandModel& hand, std::vector<HandPoint> points,
+  // `points` refer to `kinematics`' bodies (the kinematics the points were
+  // found with, so the hand is compiled once).
+  KinematicRetargeter(HandKinematics kinematics, std::vector<HandPoint> points,
                       std::vector<RetargetVector> vectors);
 
   HandKinematics& kinematics() { return kinematics_; }

@@ -410,7 +410,8 @@ RetargetSetup MakeRetargetSetup(const assets::HandModel& hand, const FingerMappi
   HandKinematics kinematics(hand);
   const VectorSet set = BuildVectors(kinematics, mapping);
   RetargetSetup setup;
-  setup.retargeter = std::make_unique<KinematicRetargeter>(hand, set.points, set.vectors);
+  setup.retargeter =
+      std::make_unique<KinematicRetargeter>(std::move(kinematics), set.points, set.vectors);
   setup.weights = VectorWeights(set, Info(type), taxonomy);
   setup.human = set.human;
   for (VectorKind kind : set.kinds) setup.tip_vectors.push_back(kind == VectorKind::kPalmToTip);

@@ -108,6 +108,32 @@ TEST(GraspDreamerTrialTest, EveryStageRunsOnAScaleDriftDemonstration) {
     EXPECT_GT(record.timings.at(stage), 0) << stage;
 }
 
+// The grasp type comes from a user's rules file, or from a VLM provider
+// (here a shell line standing in for one) that replaces the rules.
+TEST(GraspDreamerTrialTest, UserRulesAndAProviderDecideTheGraspType) {
+  gd::testing::ScratchDir dir("gd-grasp-type");
+  gd::testing::WriteFile(
+      dir.path() / "rules.yaml",
+      "schema: 1\nrules:\n  - {task: \"*\", object: \"*\", part: \"*\", type: Tripod}\n");
+  const Suite suite = MiniSuite("[allegro]", fmt::format(R"(
+  - {{name: graspdreamer, variant: rules, pipeline: {{taxonomy_rules: "{}"}}}}
+  - {{name: graspdreamer, variant: vlm, pipeline: {{grasp_type_provider: {{command: "echo '{{\"type\": \"PowerSphere\"}}' > {{out}}/grasp_type.json", cache: false}}}}}})",
+                                                         (dir.path() / "rules.yaml").string()));
+  for (const gd::harness::TrialSpec& t : gd::harness::ExpandTrials(suite)) {
+    if (t.object != "mini-knife" || t.task != "cut") continue;
+    const gd::results::TrialRecord r = gd::harness::RunOneTrial(suite, t);
+    ASSERT_NE(r.status, gd::results::TrialStatus::kError) << r.reason;
+    const nlohmann::json details = nlohmann::json::parse(r.details_json);
+    if (suite.methods[t.method].variant == "rules") {
+      EXPECT_EQ(details["grasp_type"], "Tripod");
+      EXPECT_THAT(details["grasp_type_source"].get<std::string>(), HasSubstr("rules.yaml:3"));
+    } else {
+      EXPECT_EQ(details["grasp_type"], "PowerSphere");
+      EXPECT_EQ(details["grasp_type_source"], "provider");
+    }
+  }
+}
+
 TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
   gd::testing::ScratchDir dir("gd-folder-demos");
   const gd::benchmarks::MiniObject mug = gd::benchmarks::BuildMiniObjects().front();

@@ -25,7 +25,7 @@ KinematicRetargeter AllPointsRetargeter(const assets::HandModel& hand) {
       vectors.push_back({0, static_cast<int>(points.size()) - 1, "link"});
     }
   }
-  return KinematicRetargeter(hand, points, vectors);
+  return KinematicRetargeter(std::move(kinematics), points, vectors);
 }
 
 std::vector<double> RandomJoints(const assets::HandModel& hand, std::mt19937& random) {
