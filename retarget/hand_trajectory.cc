@@ -21,16 +21,29 @@ double Huber(double r, double delta) {
   return a < delta ? 0.5 * a * a : delta * (a - 0.5 * delta);
 }
 
+// One Embree device per thread, made on first use: a device costs far more
+// to make than a frame's skin scene.
+RTCDevice ThreadDevice() {
+  struct Holder {
+    RTCDevice device = rtcNewDevice("threads=1");
+    ~Holder() {
+      if (device) rtcReleaseDevice(device);
+    }
+  };
+  thread_local Holder holder;
+  if (!holder.device) throw InputError("Embree: cannot create a device");
+  return holder.device;
+}
+
 // The skin in one Embree scene, ray-cast through a similarity: what a camera
 // at the identity sees of T(σ skin) is what a camera at (T∘σ)⁻¹ sees of the
 // skin, with depths times σ, so the BVH is built once per frame.
 class SkinRaycaster {
  public:
   explicit SkinRaycaster(const assets::TriangleMesh& mesh) {
-    device_ = rtcNewDevice("threads=1");
-    if (!device_) throw InputError("Embree: cannot create a device");
-    scene_ = rtcNewScene(device_);
-    RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCDevice device = ThreadDevice();
+    scene_ = rtcNewScene(device);
+    RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0,
                                                           RTC_FORMAT_FLOAT3, 3 * sizeof(float),
                                                           mesh.num_vertices()));
@@ -46,10 +59,7 @@ class SkinRaycaster {
     rtcReleaseGeometry(geometry);
     rtcCommitScene(scene_);
   }
-  ~SkinRaycaster() {
-    rtcReleaseScene(scene_);
-    rtcReleaseDevice(device_);
-  }
+  ~SkinRaycaster() { rtcReleaseScene(scene_); }
   SkinRaycaster(const SkinRaycaster&) = delete;
   SkinRaycaster& operator=(const SkinRaycaster&) = delete;
 
@@ -80,7 +90,6 @@ class SkinRaycaster {
   }
 
  private:
-  RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
 };
 
