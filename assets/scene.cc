@@ -122,7 +122,14 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
     weld->SetAttribute("body1", "gd_hand_mocap");
     weld->SetAttribute("body2", hand.root_body.c_str());
     weld->SetAttribute("relpose", "0 0 0 1 0 0 0");
-    weld->SetAttribute("solref", "0.01 1");
+    weld->SetAttribute("solref", fmt::format("{} 1", F(options.mount_solref_timeconst)).c_str());
+    if (options.mount_solimp_dmin > 0 && options.mount_solimp_dmax > 0 &&
+        options.mount_solimp_width > 0) {
+      weld->SetAttribute("solimp",
+                         fmt::format("{} {} {}", F(options.mount_solimp_dmin),
+                                     F(options.mount_solimp_dmax), F(options.mount_solimp_width))
+                             .c_str());
+    }
   }
 
   if (options.position_actuators) {

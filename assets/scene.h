@@ -46,6 +46,10 @@ struct SceneOptions {
   int noslip_iterations = 0;
   int solver_iterations = 100;
   HandMount mount = HandMount::kMocap;
+  // The mocap weld's solref[0] (s, damping ratio 1) and solimp (dmin, dmax,
+  // width m; 0: MuJoCo's defaults).
+  double mount_solref_timeconst = 0.01;
+  double mount_solimp_dmin = 0, mount_solimp_dmax = 0, mount_solimp_width = 0;
   bool position_actuators = true;  // one position actuator per hand joint, gains from `control`
   HandControl control;
   HandContact hand_contact;

@@ -289,8 +289,18 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
 
 assets::SceneOptions SceneOptionsFor(const SuccessProtocol& protocol,
                                      const assets::HandControl& control) {
+  if (protocol.integrator != "Euler" && protocol.integrator != "RK4" &&
+      protocol.integrator != "implicit") {
+    throw InputError(fmt::format("integrator: expected Euler, RK4 or implicit, found '{}'",
+                                 protocol.integrator));
+  }
   assets::SceneOptions options;
   options.timestep = protocol.timestep;
+  options.integrator = protocol.integrator;
+  options.mount_solref_timeconst = protocol.mount_solref_timeconst;
+  options.mount_solimp_dmin = protocol.mount_solimp_dmin;
+  options.mount_solimp_dmax = protocol.mount_solimp_dmax;
+  options.mount_solimp_width = protocol.mount_solimp_width;
   options.solver_iterations = protocol.solver_iterations;
   options.noslip_iterations = protocol.noslip_iterations;
   options.impratio = protocol.impratio;

@@ -49,8 +49,9 @@ struct SuccessProtocol {
   int version = 2;
 
   // Physics. The object's mass is object_mass_kg when > 0, else density × volume.
-  double timestep = 0.002;      // s
-  double object_density = 500;  // kg/m³ (DexGraspNet)
+  double timestep = 0.002;              // s
+  std::string integrator = "implicit";  // MuJoCo 2.2.2's: Euler, RK4, implicit
+  double object_density = 500;          // kg/m³ (DexGraspNet)
   double object_mass_kg = 0;
   double friction =
       3.0;  // sliding friction of the object's geoms; MuJoCo takes the max with the hand's
@@ -65,6 +66,10 @@ struct SuccessProtocol {
   int solver_iterations = 100;
   int noslip_iterations = 2;
   double impratio = 10;  // stiff friction cones: at 1, grasps slide out under a squeeze
+  // The weld that holds the hand's root to its mocap body: solref[0] (s) and
+  // solimp (dmin, dmax, width m; 0: MuJoCo's defaults).
+  double mount_solref_timeconst = 0.01;
+  double mount_solimp_dmin = 0, mount_solimp_dmax = 0, mount_solimp_width = 0;
 
   // Motion before the test.
   double pregrasp_open_fraction = 0;  // > 0: start this fraction more open and close to the grasp
@@ -136,6 +141,7 @@ struct SuccessProtocol {
     f("name", name);
     f("version", version);
     f("timestep", timestep);
+    f("integrator", integrator);
     f("object_density", object_density);
     f("object_mass_kg", object_mass_kg);
     f("friction", friction);
@@ -151,6 +157,10 @@ struct SuccessProtocol {
     f("solver_iterations", solver_iterations);
     f("noslip_iterations", noslip_iterations);
     f("impratio", impratio);
+    f("mount_solref_timeconst", mount_solref_timeconst);
+    f("mount_solimp_dmin", mount_solimp_dmin);
+    f("mount_solimp_dmax", mount_solimp_dmax);
+    f("mount_solimp_width", mount_solimp_width);
     f("pregrasp_open_fraction", pregrasp_open_fraction);
     f("approach_time", approach_time);
     f("interpolation_targets", interpolation_targets);

@@ -54,6 +54,30 @@ TEST(SceneTest, ComposesHandObjectAndMount) {
             1e-3);
 }
 
+TEST(SceneTest, MountWeldAndIntegratorReachTheModel) {
+  const gd::assets::HandModel hand = gd::assets::LoadHand("allegro");
+  gd::assets::SceneObject object;
+  object.pieces = {Cube(0.03)};
+  gd::assets::SceneOptions options;
+  options.integrator = "RK4";
+  options.mount_solref_timeconst = 0.02;
+  options.mount_solimp_dmin = 0.9;
+  options.mount_solimp_dmax = 0.95;
+  options.mount_solimp_width = 0.001;
+  const auto scene = gd::assets::CompileScene(hand, object, options);
+  const mjModel* m = scene->model.get();
+  EXPECT_EQ(m->opt.integrator, mjINT_RK4);
+  ASSERT_EQ(m->neq, 1);
+  EXPECT_DOUBLE_EQ(m->eq_solref[0], 0.02);
+  EXPECT_DOUBLE_EQ(m->eq_solimp[0], 0.9);
+  EXPECT_DOUBLE_EQ(m->eq_solimp[1], 0.95);
+  EXPECT_DOUBLE_EQ(m->eq_solimp[2], 0.001);
+
+  const auto plain = gd::assets::CompileScene(hand, object, {});
+  EXPECT_EQ(plain->model->opt.integrator, mjINT_IMPLICIT);
+  EXPECT_DOUBLE_EQ(plain->model->eq_solref[0], 0.01);
+}
+
 TEST(SceneTest, ObjectWithoutVolumeIsAnError) {
   const gd::assets::HandModel hand = gd::assets::LoadHand("robotiq-2f85");
   gd::assets::SceneObject object;

@@ -57,6 +57,24 @@ TEST(SuccessProtocolTest, PresetsAndUnknownNames) {
   }
 }
 
+TEST(SuccessProtocolTest, AnUnknownIntegratorIsRefusedByName) {
+  gd::metrics::SuccessProtocol protocol;
+  protocol.integrator = "implicitfast";  // MuJoCo >= 2.3.3 only
+  try {
+    gd::metrics::SceneOptionsFor(protocol, {});
+    FAIL();
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("integrator: expected Euler, RK4 or implicit, found "
+                                         "'implicitfast'"),
+              std::string::npos);
+  }
+  protocol.integrator = "Euler";
+  protocol.mount_solref_timeconst = 0.02;
+  const gd::assets::SceneOptions options = gd::metrics::SceneOptionsFor(protocol, {});
+  EXPECT_EQ(options.integrator, "Euler");
+  EXPECT_DOUBLE_EQ(options.mount_solref_timeconst, 0.02);
+}
+
 TEST(SuccessProtocolTest, ObjectDensityGivesItsMass) {
   AllegroAndCube s;
   // A 6 cm cube at 500 kg/m³.
