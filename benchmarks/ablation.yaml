@@ -3,10 +3,11 @@
 # variant against the full pipeline, trial by trial (same object, task, hand,
 # demonstration). `gdbench run` prints the summary, then the paired table
 # (also DIR/tables/ablation.md): discordant pairs and an exact McNemar p.
-# Rows name the variant in `variant` (full, hand_opt=off, ...) and the
-# demonstrations in `demos` (the profile).
+# Rows name the variant in `variant` (full, hand_opt=off, ...; the oracle
+# variants object_geometry=mesh and part_source=oracle read the benchmark's
+# mesh and part labels) and the demonstrations in `demos` (the profile).
 suite: ablation
-seeds: 3
+seeds: 2
 benchmarks:
   - name: mini
     split: mini
@@ -16,16 +17,20 @@ methods:
   - {name: graspdreamer, demos: "synthetic:clean", pipeline: {hand_opt: false}}
   - {name: graspdreamer, demos: "synthetic:clean", pipeline: {taxonomy: false}}
   - {name: graspdreamer, demos: "synthetic:clean", pipeline: {contact: false}}
+  - {name: graspdreamer, demos: "synthetic:clean", pipeline: {object_geometry: mesh}}
+  - {name: graspdreamer, demos: "synthetic:clean", pipeline: {part_source: oracle}}
   - {name: graspdreamer, demos: "synthetic:scale-drift"}
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {hand_opt: false}}
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {taxonomy: false}}
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {contact: false}}
-  - {name: graspdreamer, demos: "synthetic:noisy"}
-  - {name: graspdreamer, demos: "synthetic:noisy", pipeline: {hand_opt: false}}
-  - {name: graspdreamer, demos: "synthetic:noisy", pipeline: {taxonomy: false}}
-  - {name: graspdreamer, demos: "synthetic:noisy", pipeline: {contact: false}}
   - {name: graspdreamer, demos: "synthetic:depth-affine"}
   - {name: graspdreamer, demos: "synthetic:depth-affine", pipeline: {hand_opt: false}}
   - {name: graspdreamer, demos: "synthetic:depth-affine", pipeline: {taxonomy: false}}
   - {name: graspdreamer, demos: "synthetic:depth-affine", pipeline: {contact: false}}
+  - {name: graspdreamer, demos: "synthetic:generator-drift"}
+  - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {hand_opt: false}}
+  - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {taxonomy: false}}
+  - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {contact: false}}
+  - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {object_geometry: mesh}}
+  - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {part_source: oracle}}
 protocol: dexgraspnet

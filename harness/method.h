@@ -21,6 +21,7 @@
 #include "assets/hand_model.h"
 #include "assets/mesh.h"
 #include "assets/object_task.h"
+#include "assets/observation.h"
 #include "assets/scene.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "harness/run_cache.h"
@@ -43,6 +44,7 @@ enum class UnitKind {
 enum MethodInputFlag : unsigned {
   kCandidateGrasps = 1u << 0,  // annotated grasp candidates to choose from (TaskGrasp)
   kOracleObject = 1u << 1,     // ground truth: the object's mesh with a part label per piece
+  kObservation = 1u << 2,      // an RGB-D view of the object before the trial (observation.h)
 };
 
 // "annotated grasp candidates, a part-labelled object mesh (oracle)".
@@ -85,6 +87,9 @@ struct MethodInput {
   // The table the object rests on, z = support_z in W (a robot sees it);
   // nullopt where there is none.
   std::optional<double> support_z;
+  // What the robot's camera sees before it acts (frame C, X_WC), for methods
+  // that declare kObservation; its mask is the perception it names.
+  const assets::Observation* observation = nullptr;
   int seed_index = 0;  // which of the suite's `seeds`
   uint64_t seed = 0;   // derived from the trial id: the trial's randomness
 

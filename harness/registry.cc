@@ -73,6 +73,7 @@ std::string DescribeInputs(unsigned flags) {
   std::vector<std::string> names;
   if (flags & kCandidateGrasps) names.push_back("annotated grasp candidates");
   if (flags & kOracleObject) names.push_back("a part-labelled object mesh (oracle)");
+  if (flags & kObservation) names.push_back("an RGB-D observation of the object");
   return fmt::format("{}", fmt::join(names, " and "));
 }
 

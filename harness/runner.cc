@@ -62,7 +62,8 @@ class RunContext {
 
   // What the trial's method may see (harness/method.h).
   MethodInput InputFor(const TrialSpec& trial, const BenchmarkObject& object,
-                       const assets::HandModel& hand, const StoredGrasp* stored) {
+                       const assets::HandModel& hand, const StoredGrasp* stored,
+                       const MethodNeeds& needs) {
     MethodInput input;
     input.hand = &hand;
     input.object = trial.object;
@@ -77,6 +78,8 @@ class RunContext {
     if (!object.pieces.empty()) input.oracle.pieces_W = &ScaledPieces(trial, object);
     if (!object.piece_labels.empty()) input.oracle.piece_labels = &object.piece_labels;
     if (object.demo_model) input.oracle.demo_model = &*object.demo_model;
+    if ((needs.inputs & kObservation) && !object.pieces.empty())
+      input.observation = &ObservationOf(trial, object, input.support_z);
     return input;
   }
 
@@ -100,6 +103,18 @@ class RunContext {
           for (assets::TriangleMesh& piece : pieces) piece.vertices *= trial.scale;
           return pieces;
         });
+  }
+
+  // One view per (object, scale, seed): every hand and method of a seed sees
+  // the same scene, as one robot cell's camera would.
+  const assets::Observation& ObservationOf(const TrialSpec& trial, const BenchmarkObject& object,
+                                           std::optional<double> support_z) {
+    const std::string key = fmt::format("observation|{}|{}|{:.17g}|{}", trial.benchmark,
+                                        object.code, trial.scale, trial.seed_index);
+    return cache_.Get<assets::Observation>(key, [&] {
+      const uint64_t seed = std::stoull(StableHash(key), nullptr, 16) >> 8;
+      return RenderObservation(suite_.observation, ScaledPieces(trial, object), support_z, seed);
+    });
   }
 
   const Suite& suite_;
@@ -156,7 +171,8 @@ results::TrialRecord Evaluate(RunContext& run, const TrialSpec& trial, DataPool&
     const Benchmark& kind = run.benchmark(trial.benchmark);
     std::optional<StoredGrasp> stored;
     if (trial.grasp_index >= 0) stored = kind.StoredGraspFor(object, trial.grasp_index, hand);
-    const MethodInput input = run.InputFor(trial, object, hand, stored ? &*stored : nullptr);
+    const MethodInput input =
+        run.InputFor(trial, object, hand, stored ? &*stored : nullptr, method.method->Needs());
     MethodServices services = run.Services();
     MethodResult planned = PlanTrial(*method.method, input, services);
     record.demos = planned.demos;

@@ -191,8 +191,10 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
   YAML::Node root = assets::LoadYaml(yaml, source);
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping at the top", source));
   for (const std::string& o : overrides) ApplyOverride(root, o);
-  CheckYamlKeys(root, {"suite", "benchmarks", "hands", "methods", "seeds", "protocol", "render"},
-                source, "");
+  CheckYamlKeys(
+      root,
+      {"suite", "benchmarks", "hands", "methods", "seeds", "protocol", "render", "observation"},
+      source, "");
 
   Suite suite;
   suite.source = source;
@@ -302,6 +304,8 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
   }
   suite.protocol = ParseProtocol(root["protocol"], source, "protocol");
   if (root["render"]) suite.render = ParseRenderSpec(root["render"], source, "render");
+  if (root["observation"])
+    suite.observation = ParseObservationOptions(root["observation"], source, "observation");
   for (size_t i = 0; i < suite.benchmarks.size(); ++i) {
     for (const std::string& name : suite.benchmarks[i].hands) {
       if (std::none_of(suite.hands.begin(), suite.hands.end(),
@@ -368,6 +372,8 @@ std::string ResolvedYaml(const Suite& suite) {
   out << YAML::EndSeq;
   out << YAML::Key << "protocol" << YAML::Value;
   EmitProtocol(out, suite.protocol);
+  out << YAML::Key << "observation" << YAML::Value;
+  EmitObservationOptions(out, suite.observation);
   // Only when on: suites without rendering keep their config hash (and resume).
   if (suite.render.enabled) {
     out << YAML::Key << "render" << YAML::Value;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "assets/hand_model.h"
+#include "harness/observation.h"
 #include "harness/trial_render.h"  // RenderSpec
 #include "metrics/success_protocol.h"
 
@@ -60,7 +61,8 @@ struct Suite {
   std::vector<MethodSpec> methods;
   int seeds = 1;
   metrics::SuccessProtocol protocol;
-  RenderSpec render;  // `render:`, views of each trial (harness/trial_render.h)
+  RenderSpec render;               // `render:`, views of each trial (harness/trial_render.h)
+  ObservationOptions observation;  // `observation:`, what methods that need one see
   // Method × benchmark pairs left out because the method cannot run on the
   // benchmark's kind, one line each, for the run's report.
   std::vector<std::string> notes;

@@ -49,6 +49,17 @@ RaycastScene::RaycastScene(std::vector<RaycastSurface> surfaces) : impl_(std::ma
   rtcCommitScene(impl_->scene);
 }
 
+Eigen::Isometry3d CameraLookingAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W) {
+  const Eigen::Vector3d forward = (target_W - eye_W).normalized();
+  Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ());
+  if (right.norm() < 1e-6) right = Eigen::Vector3d::UnitX();
+  right.normalize();
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  X_WC.linear() << right, forward.cross(right), forward;
+  X_WC.translation() = eye_W;
+  return X_WC;
+}
+
 RaycastScene::~RaycastScene() {
   if (impl_->scene) rtcReleaseScene(impl_->scene);
   if (impl_->device) rtcReleaseDevice(impl_->device);

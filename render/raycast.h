@@ -54,6 +54,10 @@ class RaycastScene {
   std::unique_ptr<Impl> impl_;
 };
 
+// The pose X_WC of an OpenCV camera at `eye_W` looking at `target_W`, its
+// image up along +z of W (x along +x of W when it looks straight down).
+Eigen::Isometry3d CameraLookingAt(const Eigen::Vector3d& eye_W, const Eigen::Vector3d& target_W);
+
 // PNG writers for demo bundles (OpenCV). Depth: 16-bit millimetres, rounded,
 // 0 where there is no depth; a depth beyond 65.535 m is an error. Mask: 255
 // where the label is one of `labels`, else 0. Throw gd::InputError naming the

@@ -1,6 +1,7 @@
 #include "retarget/depth_calibration.h"
 
 #include <chrono>
+#include <cmath>
 
 namespace gd::retarget {
 
@@ -52,16 +53,29 @@ DepthCalibrationResult CalibrateDepth(const DepthCalibrationOptions& options,
 }
 
 DepthImage ApplyDepthCalibration(const Similarity& transform,
-                                 const assets::CameraIntrinsics& camera, const DepthImage& depth) {
-  DepthImage out = depth;
+                                 const assets::CameraIntrinsics& camera, const DepthImage& depth,
+                                 const std::vector<MaskImage*>& masks) {
+  DepthImage out{depth.width, depth.height, std::vector<float>(depth.depth.size(), 0.0f)};
+  std::vector<MaskImage> moved;
+  for (const MaskImage* mask : masks)
+    moved.push_back({mask->width, mask->height, std::vector<uint8_t>(mask->in.size(), 0)});
   for (int v = 0; v < depth.height; ++v) {
     for (int u = 0; u < depth.width; ++u) {
       const float z = depth.At(u, v);
       if (z <= 0) continue;
-      out.depth[static_cast<size_t>(v) * depth.width + u] =
-          static_cast<float>(std::max(0.0, transform(BackProject(camera, u, v, z)).z()));
+      const Eigen::Vector3d p = transform(BackProject(camera, u, v, z));
+      if (p.z() <= 0) continue;
+      const long uu = std::lround(camera.fx * p.x() / p.z() + camera.cx);
+      const long vv = std::lround(camera.fy * p.y() / p.z() + camera.cy);
+      if (uu < 0 || vv < 0 || uu >= depth.width || vv >= depth.height) continue;
+      const size_t to = static_cast<size_t>(vv) * depth.width + uu;
+      if (out.depth[to] > 0 && out.depth[to] <= p.z()) continue;
+      out.depth[to] = static_cast<float>(p.z());
+      const size_t from = static_cast<size_t>(v) * depth.width + u;
+      for (size_t k = 0; k < masks.size(); ++k) moved[k].in[to] = masks[k]->in[from];
     }
   }
+  for (size_t k = 0; k < masks.size(); ++k) *masks[k] = std::move(moved[k]);
   return out;
 }
 

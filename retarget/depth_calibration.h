@@ -31,9 +31,11 @@ DepthCalibrationResult CalibrateDepth(const DepthCalibrationOptions& options,
                                       const DepthImage& predicted, const MaskImage& object_mask,
                                       const DepthImage& observed);
 
-// Applies it to a frame: each pixel's back-projected point is mapped, and
-// the pixel keeps the mapped point's z.
+// Applies it to a frame: each pixel's back-projected point is mapped by
+// `transform` and projected back into the camera, the nearest point winning a
+// pixel; the masks move with their pixels (a pixel without depth keeps none).
 DepthImage ApplyDepthCalibration(const Similarity& transform,
-                                 const assets::CameraIntrinsics& camera, const DepthImage& depth);
+                                 const assets::CameraIntrinsics& camera, const DepthImage& depth,
+                                 const std::vector<MaskImage*>& masks = {});
 
 }  // namespace gd::retarget

@@ -1,5 +1,8 @@
 #include "retarget/object_geometry.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <limits>
 
 namespace gd::retarget {
@@ -103,6 +106,74 @@ std::vector<ConvexObject::Crossing> ConvexObject::Cross(const Vector3d& p,
       out.push_back(c);
   }
   return out;
+}
+
+std::vector<assets::TriangleMesh> ObservedPieces_W(const ObservedGeometryOptions& options,
+                                                   const assets::Observation& observation) {
+  const assets::CameraIntrinsics& k = observation.camera;
+  std::vector<assets::TriangleMesh> pieces;
+  const int n = std::max(1, options.cell_px);
+  for (int v0 = 0; v0 < k.height; v0 += n) {
+    for (int u0 = 0; u0 < k.width; u0 += n) {
+      const int u1 = std::min(u0 + n, k.width), v1 = std::min(v0 + n, k.height);
+      double near = std::numeric_limits<double>::infinity(), far = 0;
+      int count = 0;
+      for (int v = v0; v < v1; ++v)
+        for (int u = u0; u < u1; ++u) {
+          const double z = observation.DepthAt(u, v);
+          if (z <= 0 || !observation.MaskAt(u, v)) continue;
+          near = std::min(near, z);
+          far = std::max(far, z);
+          ++count;
+        }
+      if (count < options.min_pixels) continue;
+      far = std::min(far, near + options.max_span) + options.thickness;
+      // The cell's corners: pixel (u, v) covers [u − ½, u + ½] (BackProject's centres).
+      const double cu[] = {u0 - 0.5, u1 - 0.5, u1 - 0.5, u0 - 0.5};
+      const double cv[] = {v0 - 0.5, v0 - 0.5, v1 - 0.5, v1 - 0.5};
+      assets::TriangleMesh piece;
+      piece.name = fmt::format("observed_{}_{}", u0 / n, v0 / n);
+      piece.vertices.resize(3, 8);
+      for (int c = 0; c < 4; ++c) {
+        for (int layer = 0; layer < 2; ++layer) {
+          const double z = layer == 0 ? near : far;
+          const Vector3d p_C((cu[c] - k.cx) / k.fx * z, (cv[c] - k.cy) / k.fy * z, z);
+          piece.vertices.col(4 * layer + c) = observation.X_WC * p_C;
+        }
+      }
+      // Front, back and four sides, wound outward (checked against the centre).
+      const int quads[6][4] = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1},
+                               {1, 5, 6, 2}, {2, 6, 7, 3}, {3, 7, 4, 0}};
+      const Vector3d centre = piece.vertices.rowwise().mean();
+      piece.faces.resize(3, 12);
+      for (int q = 0; q < 6; ++q) {
+        for (int t = 0; t < 2; ++t) {
+          Eigen::Vector3i f(quads[q][0], quads[q][1 + t], quads[q][2 + t]);
+          const Vector3d a = piece.vertices.col(f[0]), b = piece.vertices.col(f[1]),
+                         c = piece.vertices.col(f[2]);
+          if ((b - a).cross(c - a).dot((a + b + c) / 3 - centre) < 0) std::swap(f[1], f[2]);
+          piece.faces.col(2 * q + t) = f;
+        }
+      }
+      pieces.push_back(std::move(piece));
+    }
+  }
+  return pieces;
+}
+
+std::vector<std::string> LabelByTouch(const std::vector<assets::TriangleMesh>& pieces,
+                                      const std::vector<Eigen::Vector3d>& points,
+                                      const std::string& part, double distance) {
+  std::vector<std::string> labels(pieces.size(), "");
+  for (size_t i = 0; i < pieces.size(); ++i) {
+    const ConvexObject one({pieces[i]}, {""});
+    for (const Vector3d& p : points) {
+      double d = 0;
+      one.ClosestOnPart(p, "", &d);
+      if (d <= distance) labels[i] = part;
+    }
+  }
+  return labels;
 }
 
 }  // namespace gd::retarget

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "assets/mesh.h"
+#include "assets/observation.h"
 
 namespace gd::retarget {
 
@@ -40,5 +41,27 @@ class ConvexObject {
   std::vector<Piece> pieces_;
   std::vector<std::string> labels_;
 };
+
+// What a single view tells of the object's shape: per cell of cell_px ×
+// cell_px pixels of the mask, the frustum of the cell's rays from its
+// nearest depth to `thickness` behind its farthest (at most max_span beyond
+// the nearest: a cell across a depth edge keeps its front). The pieces (W,
+// via X_WC) cover the visible surface and a shell behind it; what the camera
+// cannot see is left empty, so a finger wrapped behind the object meets no
+// phantom volume there.
+struct ObservedGeometryOptions {
+  int cell_px = 4;
+  int min_pixels = 3;       // of the cell's pixels on the mask with depth
+  double thickness = 0.01;  // m
+  double max_span = 0.02;   // m
+};
+std::vector<assets::TriangleMesh> ObservedPieces_W(const ObservedGeometryOptions& options,
+                                                   const assets::Observation& observation);
+
+// Labels `pieces` by touch: `part` for those within `distance` (m) of one of
+// `points` (a demonstrated hand's contacts), "" for the others.
+std::vector<std::string> LabelByTouch(const std::vector<assets::TriangleMesh>& pieces,
+                                      const std::vector<Eigen::Vector3d>& points,
+                                      const std::string& part, double distance);
 
 }  // namespace gd::retarget

@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "assets/error.h"
 #include "retarget/object_geometry.h"
@@ -118,42 +120,95 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
   motion.grasp_frame = bundle.grasp_frame;
   motion.right_hand = bundle.hand_side != "left";
   const int T = bundle.frame_count;
-  if (T == 0 || !bundle.frames[0].X_CO)
-    throw InputError(
-        "the demonstration has no object poses (X_CO): the grasp cannot be put in the object's "
-        "frame");
-  const Eigen::Isometry3d X_OC = bundle.frames[0].X_CO->inverse();
+  if (T == 0) throw InputError("the demonstration has no frames");
+  if (input.observation == nullptr)
+    throw InputError("no observation: the demonstration cannot be registered to the scene");
+  const assets::Observation& observation = *input.observation;
+  const size_t pixels = static_cast<size_t>(observation.camera.width) * observation.camera.height;
+  if (pixels == 0 || observation.depth.size() != pixels || observation.object_mask.size() != pixels)
+    throw InputError("the observation's depth or mask does not have its camera's size");
+
+  // The video's pixel grid seen through the observation's camera: a generated
+  // video starts from the observation image, at its own resolution.
+  const assets::CameraIntrinsics& k_obs = observation.camera;
+  const int w = bundle.camera.width, h = bundle.camera.height;
+  const double rw = static_cast<double>(w) / k_obs.width;
+  const double rh = static_cast<double>(h) / k_obs.height;
+  const assets::CameraIntrinsics camera{
+      w, h, k_obs.fx * rw, k_obs.fy * rh, (k_obs.cx + 0.5) * rw - 0.5, (k_obs.cy + 0.5) * rh - 0.5};
+  DepthImage observed_depth{w, h, std::vector<float>(static_cast<size_t>(w) * h)};
+  MaskImage observed_mask{w, h, std::vector<uint8_t>(static_cast<size_t>(w) * h)};
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const int uo = std::clamp(static_cast<int>((u + 0.5) / rw), 0, k_obs.width - 1);
+      const int vo = std::clamp(static_cast<int>((v + 0.5) / rh), 0, k_obs.height - 1);
+      observed_depth.depth[static_cast<size_t>(v) * w + u] = observation.DepthAt(uo, vo);
+      observed_mask.in[static_cast<size_t>(v) * w + u] = observation.MaskAt(uo, vo);
+    }
+  }
+  // The hand estimator assumed its own focal length: its hand's shape is
+  // metric, its place is the wrist's pixel at a depth that makes the hand's
+  // size in the image right for that focal length. Through the true camera
+  // the wrist keeps its pixel and its depth scales; the shape moves with it.
+  const double focal_ratio = camera.fx / bundle.camera.fx;
+  auto to_camera = [&](const HandKeypoints& k) {
+    const Vector3d& root = k[0];
+    Vector3d root_C = focal_ratio * root;
+    if (root.z() > 0) {
+      root_C = BackProject(camera, bundle.camera.fx * root.x() / root.z() + bundle.camera.cx,
+                           bundle.camera.fy * root.y() / root.z() + bundle.camera.cy,
+                           focal_ratio * root.z());
+    }
+    HandKeypoints out;
+    for (int i = 0; i < 21; ++i) out[i] = k[i] - root + root_C;
+    return out;
+  };
 
   // Stage 1.
-  StageReport calibration = NewStage("depth_calibration");
+  StageReport registration = NewStage("registration");
   const auto t1 = Clock::now();
   std::vector<DepthImage> depth = input.depth;
-  if (input.observed_depth.depth.empty()) {
-    calibration.note = "no observed depth";
-  } else if (depth.empty() || input.object_mask.empty()) {
-    calibration.note = "the demonstration has no depth or object mask";
+  std::vector<MaskImage> hand_mask = input.hand_mask;
+  Similarity S;
+  if (depth.empty()) {
+    registration.note =
+        "the demonstration has no depth: frame 0's camera taken as the observation's, at the "
+        "hand estimator's depth";
   } else {
-    const DepthCalibrationResult fit = CalibrateDepth(options.depth, bundle.camera, depth[0],
-                                                      input.object_mask[0], input.observed_depth);
-    calibration.ran = fit.calibrated;
-    calibration.note = fit.reason;
-    calibration.values = {{"scale", fit.predicted_to_observed.scale},
-                          {"shift_z_m", fit.predicted_to_observed.t.z()},
-                          {"points", fit.num_points},
-                          {"inliers", fit.num_inliers},
-                          {"rms_before_mm", 1e3 * fit.rms_before},
-                          {"rms_after_mm", 1e3 * fit.rms_after}};
-    if (fit.calibrated)
-      for (DepthImage& d : depth)
-        d = ApplyDepthCalibration(fit.predicted_to_observed, bundle.camera, d);
+    const bool own_mask = !input.object_mask.empty();
+    const RegistrationResult fit = RegisterToObservation(
+        options.registration, camera, depth[0], own_mask ? input.object_mask[0] : observed_mask,
+        observed_depth, observed_mask);
+    registration.ran = fit.registered;
+    registration.note = fit.registered
+                            ? (own_mask ? "frame 0's object mask"
+                                        : "the observation's object mask stands for frame 0's")
+                            : fit.reason;
+    const Eigen::AngleAxisd turn(fit.video_to_observation.R);
+    registration.values = {{"scale", fit.video_to_observation.scale},
+                           {"rotation_deg", turn.angle() * 180 / M_PI},
+                           {"translation_mm", 1e3 * fit.video_to_observation.t.norm()},
+                           {"points", fit.num_points},
+                           {"pairs", fit.num_pairs},
+                           {"iterations", fit.iterations},
+                           {"rms_before_mm", 1e3 * fit.rms_before},
+                           {"rms_after_mm", 1e3 * fit.rms_after}};
+    if (fit.registered) {
+      S = fit.video_to_observation;
+      for (size_t t = 0; t < depth.size(); ++t) {
+        std::vector<MaskImage*> masks;
+        if (t < hand_mask.size()) masks.push_back(&hand_mask[t]);
+        depth[t] = ApplyDepthCalibration(S, camera, depth[t], masks);
+      }
+    }
   }
-  calibration.seconds = Since(t1);
-  motion.stages.push_back(calibration);
+  registration.seconds = Since(t1);
+  motion.stages.push_back(registration);
 
   // Stage 2.
   StageReport hand_opt = NewStage("hand_opt");
   const auto t2 = Clock::now();
-  const bool can_optimise = !depth.empty() && !input.hand_mask.empty();
+  const bool can_optimise = !depth.empty() && !hand_mask.empty();
   if (!options.hand_opt)
     hand_opt.note = "off";
   else if (!can_optimise)
@@ -163,11 +218,12 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
   int optimised = 0, evaluations = 0;
   for (int t = 0; t < T; ++t) {
     const assets::DemoFrame& frame = bundle.frames[t];
-    HandKeypoints k_C = frame.keypoints_C;
+    HandKeypoints k_C = to_camera(frame.keypoints_C);
+    for (Vector3d& p : k_C) p = S(p);
     motion.valid.push_back(frame.hand_valid);
     if (frame.hand_valid && options.hand_opt && can_optimise) {
-      const HandFrameCorrection c = OptimiseHandFrame(options.hand, bundle.camera, k_C, depth[t],
-                                                      input.hand_mask[t], &previous);
+      const HandFrameCorrection c =
+          OptimiseHandFrame(options.hand, camera, k_C, depth[t], hand_mask[t], &previous);
       if (c.optimised) {
         for (Vector3d& p : k_C) p = c.Apply(p);
         previous = c;
@@ -180,9 +236,9 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
         evaluations += c.evaluations;
       }
     }
-    HandKeypoints k_O;
-    for (int i = 0; i < 21; ++i) k_O[i] = X_OC * k_C[i];
-    motion.keypoints_O.push_back(k_O);
+    HandKeypoints k_W;
+    for (int i = 0; i < 21; ++i) k_W[i] = observation.X_WC * k_C[i];
+    motion.keypoints_W.push_back(k_W);
   }
   if (options.hand_opt && can_optimise) {
     hand_opt.ran = optimised > 0;
@@ -205,9 +261,10 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
 }
 
 PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets::HandModel& hand,
-                                   const PipelineInput& input, const HumanMotion& motion) {
+                                   const PipelineInput& input, const HumanMotion& motion,
+                                   const PipelineOracle* oracle) {
   PipelineResult result;
-  const int T = static_cast<int>(motion.keypoints_O.size());
+  const int T = static_cast<int>(motion.keypoints_W.size());
   // The frames with a hand; invalid ones reuse the last valid one.
   std::vector<int> source(T, -1);
   for (int t = 0, last = -1; t < T; ++t) {
@@ -242,17 +299,76 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   affordance.seconds = Since(t3);
   result.stages.push_back(affordance);
 
-  const ConvexObject object(input.pieces_O, input.piece_labels);
+  // What the method knows of the object: pieces in W and the task part among them.
+  StageReport knowledge = NewStage("object");
+  const auto t_object = Clock::now();
+  auto need_oracle = [&](const std::string& what) {
+    if (oracle == nullptr)
+      throw InputError(
+          fmt::format("{} is an oracle variant, and this trial gave no ground truth", what));
+  };
+  std::vector<assets::TriangleMesh> pieces_W;
+  if (options.object_geometry == "mesh") {
+    need_oracle("object_geometry=mesh");
+    pieces_W = oracle->pieces_W;
+  } else if (options.object_geometry == "observation") {
+    if (input.observation == nullptr)
+      throw InputError("object_geometry=observation: no observation");
+    pieces_W = ObservedPieces_W(options.observed, *input.observation);
+  } else {
+    throw InputError(fmt::format("object_geometry: expected observation or mesh, found '{}'",
+                                 options.object_geometry));
+  }
+  std::vector<std::string> labels;
+  if (options.part_source == "oracle") {
+    need_oracle("part_source=oracle");
+    if (options.object_geometry == "mesh") {
+      labels = oracle->piece_labels;
+    } else {  // each observed piece takes the part of the nearest true piece
+      const ConvexObject truth(oracle->pieces_W, oracle->piece_labels);
+      std::vector<std::string> parts = oracle->piece_labels;
+      std::sort(parts.begin(), parts.end());
+      parts.erase(std::unique(parts.begin(), parts.end()), parts.end());
+      for (const assets::TriangleMesh& piece : pieces_W) {
+        const Vector3d centre = piece.vertices.rowwise().mean();
+        double best = std::numeric_limits<double>::infinity();
+        std::string label;
+        for (const std::string& part : parts) {
+          double d = 0;
+          truth.ClosestOnPart(centre, part, &d);
+          if (d < best) best = d, label = part;
+        }
+        labels.push_back(label);
+      }
+    }
+  } else if (options.part_source == "demo") {
+    const HandKeypoints& k = motion.keypoints_W[source[grasp_frame]];
+    std::vector<Vector3d> tips;
+    for (int d = 0; d < kNumHumanDigits; ++d) tips.push_back(k[4 * d + 4]);
+    labels = LabelByTouch(pieces_W, tips, input.part, options.contact_distance);
+  } else {
+    throw InputError(
+        fmt::format("part_source: expected demo or oracle, found '{}'", options.part_source));
+  }
+  const ConvexObject object(pieces_W, labels);
+  knowledge.ran = true;
+  knowledge.note = fmt::format("geometry from the {}, part from the {}", options.object_geometry,
+                               options.part_source);
+  knowledge.values = {
+      {"pieces", static_cast<double>(pieces_W.size())},
+      {"part_pieces", static_cast<double>(std::count(labels.begin(), labels.end(), input.part))}};
+  knowledge.seconds = Since(t_object);
+  result.stages.push_back(knowledge);
   const Eigen::Isometry3d X_GR = hand.X_RG.inverse();
   auto palm_frame = [&](int t) {
-    return PalmFrame(motion.keypoints_O[source[t]], motion.right_hand);
+    return PalmFrame(motion.keypoints_W[source[t]], motion.right_hand);
   };
 
   if (result.mapping.parallel_jaw) {
     // A jaw copies the pinch: the thumb and index tips' midpoint, closing
     // from thumb to index, approaching along the palm normal.
     auto pinch = [&](int t) {
-      const HandKeypoints& k = motion.keypoints_O[source[t]];
+      const HandKeypoints& k = motion.keypoints_W[source[t]];
       const Vector3d y = (k[8] - k[4]).normalized();
       Vector3d z = palm_frame(t).linear().col(2);
       z = (z - z.dot(y) * y).normalized();
@@ -302,7 +418,7 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   HandKinematics& kinematics = retargeter.kinematics();
   const std::vector<double>& weights = setup.weights;
   auto human_vectors = [&](int t) {
-    return HumanVectors(setup, motion.keypoints_O[source[t]], motion.right_hand);
+    return HumanVectors(setup, motion.keypoints_W[source[t]], motion.right_hand);
   };
   // The global scale, from the grasp frame; then every frame in order, each
   // warm-started from the one before.
@@ -354,7 +470,7 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   if (!options.contact) {
     contact.note = "off";
   } else {
-    const HandKeypoints& k = motion.keypoints_O[source[grasp_frame]];
+    const HandKeypoints& k = motion.keypoints_W[source[grasp_frame]];
     const GraspTypeInfo& type = Info(result.grasp_type);
     std::vector<ContactTarget> targets;
     for (int d = 0; d < kNumHumanDigits; ++d) {
@@ -377,7 +493,7 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
     if (targets.empty()) {
       contact.note = "no human fingertip in the task region";
     } else {
-      PenetrationQuery penetration(hand, input.pieces_O, input.support_z);
+      PenetrationQuery penetration(hand, pieces_W, input.support_z);
       const ContactRefinementResult refined = RefineContacts(options.contact_refinement, kinematics,
                                                              penetration, X_OR, q_grasp, targets);
       contact.ran = true;
@@ -428,9 +544,9 @@ std::vector<Vector3d> HumanVectors(const RetargetSetup& setup, const HandKeypoin
 }
 
 PipelineResult RunGraspDreamer(const PipelineOptions& options, const assets::HandModel& hand,
-                               const PipelineInput& input) {
+                               const PipelineInput& input, const PipelineOracle* oracle) {
   const HumanMotion motion = ExtractHumanMotion(options, input);
-  PipelineResult result = RetargetHumanMotion(options, hand, input, motion);
+  PipelineResult result = RetargetHumanMotion(options, hand, input, motion, oracle);
   result.stages.insert(result.stages.begin(), motion.stages.begin(), motion.stages.end());
   return result;
 }

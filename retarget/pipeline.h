@@ -10,21 +10,36 @@
 #include "assets/demo_bundle.h"
 #include "assets/hand_model.h"
 #include "assets/mesh.h"
+#include "assets/observation.h"
 #include "retarget/affordance.h"
 #include "retarget/contact_refinement.h"
 #include "retarget/depth_calibration.h"
 #include "retarget/hand_trajectory.h"
 #include "retarget/kinematic_retarget.h"
+#include "retarget/object_geometry.h"
+#include "retarget/registration.h"
 
 namespace gd::retarget {
 
 // The GraspDreamer method after its neural models (design.md, "The
-// GraspDreamer method"). The three switches are the seed paper's ablations.
+// GraspDreamer method"). The three switches are the seed paper's ablations;
+// object_geometry and part_source say what it knows of the object.
+//
+// Frames: C is the observation's camera (OpenCV), which frame 0 of a
+// generated video shares; W the robot's world, X_WC its camera calibration.
+// The pipeline registers the demonstration in C and plans in W.
 struct PipelineOptions {
   bool hand_opt = true;  // stage 2 (off: the estimator's keypoints as they are)
   bool taxonomy = true;  // stage 3's grasp type weights the vectors (off: all 1)
   bool contact = true;   // stage 5 (off: the retargeted grasp as it is)
-  DepthCalibrationOptions depth;
+  // "observation": the observed cloud's pieces (ObservedPieces_W); "mesh":
+  // the benchmark's mesh (an oracle: PipelineOracle).
+  std::string object_geometry = "observation";
+  // Where the task part is: "demo" (what the demonstrated hand touches at the
+  // grasp frame), "oracle" (the benchmark's part labels).
+  std::string part_source = "demo";
+  RegistrationOptions registration;
+  ObservedGeometryOptions observed;
   HandTrajectoryOptions hand;
   RetargetOptions retarget;
   ContactRefinementOptions contact_refinement;
@@ -35,19 +50,17 @@ struct PipelineOptions {
   double initial_scale = 1.2;  // the global scale's start (robot hands are larger)
 };
 
+// What the method sees: the observation, the demonstration as the tools
+// made it (its object poses, if any, are never read) and provider outputs.
 struct PipelineInput {
   const assets::DemoBundle* bundle = nullptr;
-  // Per bundle frame, or empty when the bundle has none.
+  // Per bundle frame, or empty when the bundle has none; the bundle's image size.
   std::vector<DepthImage> depth;  // metres (demo units converted)
   std::vector<MaskImage> hand_mask, object_mask;
-  // The observation's real depth, seen by the demonstration's camera at
-  // frame 0 (empty: no depth calibration).
-  DepthImage observed_depth;
-  // The object (frame O, m) as convex pieces with part labels, the task's part.
-  std::vector<assets::TriangleMesh> pieces_O;
-  std::vector<std::string> piece_labels;
+  // What the robot's camera saw before the trial (C, X_WC). Required.
+  const assets::Observation* observation = nullptr;
   std::string task, object_category, part;
-  // The table under the object, the plane z = support_z of O (the observation
+  // The table under the object, the plane z = support_z of W (the observation
   // shows it): contact refinement keeps the hand out of it. None when unset.
   std::optional<double> support_z;
   const TaxonomyTable* taxonomy = nullptr;  // null: the built-in table
@@ -55,11 +68,18 @@ struct PipelineInput {
   std::optional<GraspType> grasp_type;
 };
 
-// One step of the plan: the hand root R in O and its joints
+// Ground truth, for the oracle variants only (object_geometry mesh,
+// part_source oracle): the object's convex pieces in W and their parts.
+struct PipelineOracle {
+  std::vector<assets::TriangleMesh> pieces_W;
+  std::vector<std::string> piece_labels;
+};
+
+// One step of the plan: the hand root R in W and its joints
 // (HandModel::joints order). An empty q means "close the hand at this pose"
 // (a parallel jaw's grasp: the simulator squeezes).
 struct PlanStep {
-  Eigen::Isometry3d X_OR = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WR = Eigen::Isometry3d::Identity();
   std::vector<double> q;
 };
 
@@ -82,20 +102,22 @@ struct PipelineResult {
 };
 
 // Stages 1-2, which do not depend on the robot: the human hand's keypoints
-// per frame in the object's rest frame O (the object's pose at frame 0),
-// after depth calibration and hand-trajectory optimisation.
+// per frame in W, after registration to the observation and hand-trajectory
+// optimisation.
 struct HumanMotion {
-  std::vector<HandKeypoints> keypoints_O;  // per bundle frame
+  std::vector<HandKeypoints> keypoints_W;  // per bundle frame
   std::vector<bool> valid;                 // hand found (and kept) in that frame
   int grasp_frame = 0;
   bool right_hand = true;
-  std::vector<StageReport> stages;  // depth_calibration, hand_opt
+  std::vector<StageReport> stages;  // registration, hand_opt
 };
 HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInput& input);
 
-// Stages 3-5 for one hand.
+// Stages 3-5 for one hand. `oracle` is read only by the oracle variants,
+// which throw gd::InputError without one.
 PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets::HandModel& hand,
-                                   const PipelineInput& input, const HumanMotion& motion);
+                                   const PipelineInput& input, const HumanMotion& motion,
+                                   const PipelineOracle* oracle = nullptr);
 
 // Stage 4's problem for a hand, as the pipeline poses it: vectors from the
 // palm (G's origin; the human palm frame P's) to each mapped fingertip and
@@ -115,10 +137,10 @@ std::vector<Eigen::Vector3d> HumanVectors(const RetargetSetup& setup,
                                           const HandKeypoints& keypoints, bool right_hand);
 
 // Runs stages 1-5 on one demonstration for one hand. Deterministic. Throws
-// gd::InputError when the demonstration cannot be used (no object poses,
+// gd::InputError when the demonstration cannot be used (no observation,
 // no frame with a valid hand); a stage that cannot run for want of data
 // (no depth, no mask) is skipped and says so in its report.
 PipelineResult RunGraspDreamer(const PipelineOptions& options, const assets::HandModel& hand,
-                               const PipelineInput& input);
+                               const PipelineInput& input, const PipelineOracle* oracle = nullptr);
 
 }  // namespace gd::retarget

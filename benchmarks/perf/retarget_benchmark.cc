@@ -108,20 +108,32 @@ BENCHMARK(BM_HandTrajectoryFrame)->Unit(benchmark::kMillisecond);
 void BM_ContactRefinement(benchmark::State& state) {
   const gd::assets::HandModel hand = gd::assets::LoadHand("allegro");
   const gd::benchmarks::synthetic::SyntheticDemo demo = MakeDemo("clean", 24, false);
+  // The demonstration's camera as the observation's (the object at W's
+  // origin); without images the pipeline registers nothing and plans on the
+  // mesh (the oracle variant), which is all this needs of it.
+  gd::assets::Observation observation;
+  observation.camera = demo.bundle.camera;
+  observation.X_WC = demo.truth.X_OC;
+  const size_t pixels = static_cast<size_t>(observation.camera.width) * observation.camera.height;
+  observation.depth.assign(pixels, 0);
+  observation.object_mask.assign(pixels, 0);
   gd::retarget::PipelineInput input;
   input.bundle = &demo.bundle;
-  input.pieces_O = Mug().pieces;
-  input.piece_labels = Mug().piece_labels;
+  input.observation = &observation;
   input.task = Mug().tasks.front().task;
   input.part = Mug().tasks.front().part;
   input.object_category = Mug().category;
+  const gd::retarget::PipelineOracle oracle{Mug().pieces, Mug().piece_labels};
   gd::retarget::PipelineOptions options;
   options.contact = false;
-  const gd::retarget::PipelineResult plan = gd::retarget::RunGraspDreamer(options, hand, input);
+  options.object_geometry = "mesh";
+  options.part_source = "oracle";
+  const gd::retarget::PipelineResult plan =
+      gd::retarget::RunGraspDreamer(options, hand, input, &oracle);
   const HandKeypoints k = KeypointsInObject(demo.bundle)[demo.bundle.grasp_frame];
   gd::retarget::HandKinematics kinematics(hand);
-  gd::retarget::PenetrationQuery penetration(hand, input.pieces_O);
-  const gd::retarget::ConvexObject object(input.pieces_O, input.piece_labels);
+  gd::retarget::PenetrationQuery penetration(hand, oracle.pieces_W);
+  const gd::retarget::ConvexObject object(oracle.pieces_W, oracle.piece_labels);
   std::vector<gd::retarget::ContactTarget> targets;
   const gd::retarget::FingerMapping mapping = gd::retarget::InferFingerMapping(hand);
   for (int d = 0; d < 4; ++d)
@@ -130,7 +142,7 @@ void BM_ContactRefinement(benchmark::State& state) {
   double after = 0;
   for (auto _ : state) {
     const gd::retarget::ContactRefinementResult r = gd::retarget::RefineContacts(
-        {}, kinematics, penetration, plan.grasp.X_OR, plan.grasp.q, targets);
+        {}, kinematics, penetration, plan.grasp.X_WR, plan.grasp.q, targets);
     after = 0;
     for (double d : r.distance_after) after += d / r.distance_after.size();
   }

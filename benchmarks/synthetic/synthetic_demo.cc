@@ -17,18 +17,6 @@ namespace {
 const Eigen::Vector3d kSkin{0.87, 0.68, 0.56};
 const Eigen::Vector3d kPartColours[] = {{0.35, 0.55, 0.85}, {0.9, 0.55, 0.2}, {0.4, 0.75, 0.4}};
 
-// OpenCV camera at `eye` looking at `target`, image up along +z.
-Eigen::Isometry3d LookAt(const Eigen::Vector3d& eye, const Eigen::Vector3d& target) {
-  const Eigen::Vector3d forward = (target - eye).normalized();
-  Eigen::Vector3d right = forward.cross(Eigen::Vector3d::UnitZ());
-  if (right.norm() < 1e-6) right = Eigen::Vector3d::UnitX();
-  right.normalize();
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() << right, forward.cross(right), forward;
-  X.translation() = eye;
-  return X;
-}
-
 render::RaycastImage RenderFrame(const MiniObject& object, const SyntheticHand& hand,
                                  const TrajectoryFrame& frame,
                                  const assets::CameraIntrinsics& camera,
@@ -57,7 +45,8 @@ render::RaycastImage RenderFrame(const MiniObject& object, const SyntheticHand& 
 }  // namespace
 
 std::vector<std::string> CorruptionProfileNames() {
-  return {"clean", "scale-drift", "noisy", "depth-affine", "single-frame", "hallucinating"};
+  return {"clean",        "scale-drift",   "noisy",          "depth-affine",
+          "single-frame", "hallucinating", "generator-drift"};
 }
 
 SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
@@ -103,9 +92,29 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
 
   Eigen::AlignedBox3d box;
   for (const assets::TriangleMesh& piece : object.pieces) box.extend(piece.Bounds());
-  truth.X_OC = LookAt(
-      box.center() + options.camera_distance * options.view_direction_O.normalized(), box.center());
-  const Eigen::Isometry3d X_CO_rest = truth.X_OC.inverse();
+  truth.X_OC =
+      options.X_OC
+          ? *options.X_OC
+          : render::CameraLookingAt(
+                box.center() + options.camera_distance * options.view_direction_O.normalized(),
+                box.center());
+  if (corruption.name == "generator-drift") {
+    Eigen::Vector3d direction(draws.Normal(), draws.Normal(), draws.Normal());
+    Eigen::Vector3d axis(draws.Normal(), draws.Normal(), draws.Normal());
+    const double sign = draws.Uniform() < 0.5 ? -1 : 1;
+    const Eigen::Vector3d centre_C = truth.X_OC.inverse() * box.center();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(3 * M_PI / 180 * corruption.strength, axis.normalized())
+            .toRotationMatrix();
+    truth.X_drift.linear() = R;
+    truth.X_drift.translation() =
+        centre_C - R * centre_C + 0.005 * corruption.strength * direction.normalized();
+    truth.drift_scale = 1 + sign * 0.03 * corruption.strength;
+  }
+  // The video's camera sees the drifted scene: moving the scene by X_drift is
+  // moving the camera by its inverse. Its scale is applied to depth and 3-D below.
+  const Eigen::Isometry3d X_OC_video = truth.X_OC * truth.X_drift.inverse();
+  const Eigen::Isometry3d X_CO_rest = X_OC_video.inverse();
 
   assets::DemoBundle& bundle = demo.bundle;
   bundle.instruction = task.instruction;
@@ -130,7 +139,7 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
     frame.X_CO = X_CO_rest * f.X_OM;
     bundle.frames.push_back(frame);
     if (options.render)
-      demo.images.push_back(RenderFrame(object, hand, f, bundle.camera, truth.X_OC));
+      demo.images.push_back(RenderFrame(object, hand, f, bundle.camera, X_OC_video));
   }
 
   truth.hand_scale.assign(bundle.frames.size(), 1.0);
@@ -164,6 +173,15 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
         if (d > 0) d = static_cast<float>(std::max(0.0, truth.depth_scale * d + truth.depth_shift));
       }
     }
+  } else if (corruption.name == "generator-drift") {
+    const double s = truth.drift_scale;
+    for (assets::DemoFrame& frame : bundle.frames) {
+      for (Eigen::Vector3d& p : frame.keypoints_C) p *= s;
+      frame.X_CW.translation() *= s;
+      frame.X_CO->translation() *= s;
+    }
+    for (render::RaycastImage& image : demo.images)
+      for (float& d : image.depth) d = static_cast<float>(s * d);
   } else if (corruption.name == "single-frame") {
     const int g = bundle.grasp_frame;
     bundle.frames = {bundle.frames[g]};
@@ -204,6 +222,11 @@ void WriteSyntheticDemo(const std::filesystem::path& dir, const SyntheticDemo& d
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) X.push_back(truth.X_OC.matrix()(r, c));
   doc["X_OC"] = X;
+  X.clear();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) X.push_back(truth.X_drift.matrix()(r, c));
+  doc["X_drift"] = X;
+  doc["drift_scale"] = truth.drift_scale;
   const std::filesystem::path path = dir / "synthetic_truth.json";
   std::ofstream out(path);
   out << doc.dump(2) << "\n";

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,11 @@ namespace gd::benchmarks::synthetic {
 //  - "single-frame": only the grasp frame is kept (an image, not a video).
 //  - "hallucinating": with probability strength the hand grasps another part
 //    of the object than the task's, while demo.json still names the task's.
+//  - "generator-drift": the video's scene (object and hand) is moved against
+//    the observation it started from, by 5 mm · strength along a random
+//    direction and 3° · strength about a random axis through the object's
+//    centre, then scaled by 1 ± 0.03 · strength about the camera centre
+//    (the image keeps its pixels, depth and 3-D positions scale).
 // Draws come from the demo's seed, so a (profile, strength, seed) is one demo.
 struct CorruptionProfile {
   std::string name = "clean";
@@ -48,6 +54,9 @@ struct SyntheticDemoOptions {
   double focal = 320;  // px, fx = fy; principal point at the image centre
   double camera_distance = 0.6;
   Eigen::Vector3d view_direction_O{1.0, -1.2, 0.9};
+  // The camera in the object's frame, when frame 0 must be a given view (the
+  // observation's); it replaces camera_distance and view_direction_O.
+  std::optional<Eigen::Isometry3d> X_OC;
   bool render = true;  // RGB, depth and masks; off: poses and keypoints only
   CorruptionProfile corruption;
 };
@@ -63,6 +72,10 @@ struct SyntheticDemoTruth {
   std::vector<double> hand_scale;           // per bundle frame, s(t) of scale-drift (1 otherwise)
   double depth_scale = 1, depth_shift = 0;  // depth-affine's a and b (m)
   Eigen::Isometry3d X_OC = Eigen::Isometry3d::Identity();  // the camera in the object's rest frame
+  // generator-drift: a point p of the observation's scene (camera frame) is
+  // at drift_scale · X_drift · p in the video.
+  Eigen::Isometry3d X_drift = Eigen::Isometry3d::Identity();
+  double drift_scale = 1;
 };
 
 // Labels in SyntheticDemo::images: object pieces 1 + their part's index in

@@ -71,7 +71,7 @@ const bool kRegistered = RegisterBenchmarkKind(
     {"dexgraspnet",
      "a DexGraspNet tree: one trial per stored grasp record, scored in simulation",
      {UnitKind::kStoredGrasp},
-     kOracleObject,
+     kOracleObject | kObservation,
      /*needs_root=*/true,
      nullptr,
      nullptr,

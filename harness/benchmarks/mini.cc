@@ -60,7 +60,7 @@ const bool kRegistered = RegisterBenchmarkKind(
      "the embedded mini suite: seven everyday objects with named parts, one trial per (object, "
      "task), scored in simulation",
      {UnitKind::kTask},
-     kOracleObject,
+     kOracleObject | kObservation,
      /*needs_root=*/false,
      nullptr,
      nullptr,

@@ -30,7 +30,7 @@ const bool kRegistered = RegisterBenchmarkKind(
      "the mini suite's objects as a TaskGrasp tree (written under the run's inputs/), scored as "
      "taskgrasp",
      {UnitKind::kTask},
-     kCandidateGrasps | kOracleObject,
+     kCandidateGrasps | kOracleObject | kObservation,
      /*needs_root=*/true,
      CheckTaskGraspSplit,
      [](const std::filesystem::path& inputs) {

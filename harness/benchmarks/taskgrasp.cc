@@ -163,7 +163,7 @@ const bool kRegistered = RegisterBenchmarkKind(
      "a TaskGrasp tree: one trial per (object, task) sample of a fold, scored by its labels, "
      "part identification on the cloud and, with a mesh, in simulation",
      {UnitKind::kTask},
-     kCandidateGrasps | kOracleObject,
+     kCandidateGrasps | kOracleObject | kObservation,
      /*needs_root=*/true,
      CheckTaskGraspSplit,
      nullptr,

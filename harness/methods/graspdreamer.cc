@@ -45,13 +45,22 @@ DemoSource ParseDemoSource(const SuiteNode& entry) {
 }
 
 PipelineSwitches ParsePipeline(const SuiteNode& p) {
-  assets::CheckYamlKeys(
-      p.node(), {"hand_opt", "taxonomy", "contact", "taxonomy_rules", "grasp_type_provider"},
-      p.source(), p.where());
+  assets::CheckYamlKeys(p.node(),
+                        {"hand_opt", "taxonomy", "contact", "object_geometry", "part_source",
+                         "taxonomy_rules", "grasp_type_provider"},
+                        p.source(), p.where());
   PipelineSwitches switches;
   if (p.Has("hand_opt")) switches.hand_opt = p.Get<bool>("hand_opt", "true or false");
   if (p.Has("taxonomy")) switches.taxonomy = p.Get<bool>("taxonomy", "true or false");
   if (p.Has("contact")) switches.contact = p.Get<bool>("contact", "true or false");
+  auto one_of = [&](const char* key, std::string& value, const char* a, const char* b) {
+    if (!p.Has(key)) return;
+    value = p.Get<std::string>(key, "a name");
+    if (value != a && value != b)
+      p.Fail(key, fmt::format("expected {} or {}, found '{}'", a, b, value));
+  };
+  one_of("object_geometry", switches.object_geometry, "observation", "mesh");
+  one_of("part_source", switches.part_source, "demo", "oracle");
   if (p.Has("taxonomy_rules")) switches.taxonomy_rules = p.Path("taxonomy_rules");
   if (p.Has("grasp_type_provider")) {
     switches.grasp_type_provider = ParseProviderSpec(p.node()["grasp_type_provider"], p.source(),
@@ -90,10 +99,17 @@ std::string PipelineSwitches::VariantName() const {
   if (!hand_opt) off.push_back("hand_opt=off");
   if (!taxonomy) off.push_back("taxonomy=off");
   if (!contact) off.push_back("contact=off");
+  if (object_geometry != "observation") off.push_back("object_geometry=" + object_geometry);
+  if (part_source != "demo") off.push_back("part_source=" + part_source);
   return off.empty() ? "full" : fmt::format("{}", fmt::join(off, ","));
 }
 
-MethodNeeds GraspDreamerMethod::Needs() const { return {UnitKind::kTask, kOracleObject}; }
+// kOracleObject: the synthetic demonstrator renders the object's model, and
+// the oracle variants read its mesh and parts; the pipeline itself sees the
+// observation only.
+MethodNeeds GraspDreamerMethod::Needs() const {
+  return {UnitKind::kTask, kObservation | kOracleObject};
+}
 
 std::string GraspDreamerMethod::TrialIdentity() const {
   return fmt::format("|demos={}|strength={:.17g}", demos_.Text(), demos_.strength);
@@ -104,7 +120,9 @@ void GraspDreamerMethod::EmitConfig(YAML::Emitter& out) const {
       << YAML::Value << demos_.strength << YAML::Key << "pipeline" << YAML::Value << YAML::BeginMap
       << YAML::Key << "hand_opt" << YAML::Value << pipeline_.hand_opt << YAML::Key << "taxonomy"
       << YAML::Value << pipeline_.taxonomy << YAML::Key << "contact" << YAML::Value
-      << pipeline_.contact;
+      << pipeline_.contact << YAML::Key << "object_geometry" << YAML::Value
+      << pipeline_.object_geometry << YAML::Key << "part_source" << YAML::Value
+      << pipeline_.part_source;
   if (!pipeline_.taxonomy_rules.empty())
     out << YAML::Key << "taxonomy_rules" << YAML::Value << pipeline_.taxonomy_rules.string();
   if (const auto& provider = pipeline_.grasp_type_provider) {
@@ -118,33 +136,37 @@ void GraspDreamerMethod::EmitConfig(YAML::Emitter& out) const {
 }
 
 // The demonstration of the trial's (object, task), the human motion
-// extracted from it (stages 1-2, shared by every hand and cached for the
-// run), then stages 3-5 for this hand; the grasp moved from the
-// demonstration's object frame M into the world.
+// extracted from it and registered to the trial's observation (stages 1-2,
+// shared by every hand and cached for the run), then stages 3-5 for this
+// hand, planned in W through the camera's calibration X_WC.
 MethodResult GraspDreamerMethod::Plan(const MethodInput& input, MethodServices& services) const {
-  if (!input.task || input.oracle.piece_labels == nullptr || input.oracle.demo_model == nullptr) {
+  if (!input.task || input.oracle.piece_labels == nullptr || input.oracle.demo_model == nullptr ||
+      input.observation == nullptr) {
     return MethodResult::Failure(
-        "missing_input", fmt::format("object '{}': graspdreamer needs a part-labelled mesh and "
-                                     "the task '{}'",
+        "missing_input", fmt::format("object '{}': graspdreamer needs an observation, the task "
+                                     "'{}' and a part-labelled model for its demonstrator",
                                      input.object, input.task ? input.task->task : ""));
   }
   const DemoModel& model = *input.oracle.demo_model;
   const assets::ObjectTask& task = *input.task;
   const fs::path provider_cache = services.provider_cache;
-  // Keyed by the mini model's code: a mini object's demonstration is the
-  // same on the mini benchmark and on its TaskGrasp-layout copy.
-  const std::string demo_key = fmt::format("{}|{:.17g}|{}|{}|{}", demos_.Text(), demos_.strength,
-                                           model.object.code, task.task, input.seed_index);
+  // Keyed by the observation too: a synthetic video starts from its image.
+  const std::string demo_key =
+      fmt::format("{}|{:.17g}|{}|{}|{}|{}", demos_.Text(), demos_.strength, model.object.code,
+                  task.task, input.seed_index, fmt::ptr(input.observation));
   const auto& demo = services.cache->Get<std::shared_ptr<const GraspDreamerDemo>>(demo_key, [&] {
-    return LoadGraspDreamerDemo(demos_, model.object, task, input.seed_index, provider_cache);
+    return LoadGraspDreamerDemo(demos_, model.object, task, input.seed_index, *input.observation,
+                                model.p_WM, provider_cache);
   });
+  retarget::PipelineInput pipeline_input = demo->input;
+  pipeline_input.observation = input.observation;
+  pipeline_input.support_z = input.support_z;
   const retarget::HumanMotion& motion = services.cache->Get<retarget::HumanMotion>(
       fmt::format("{}|{}", demo_key, pipeline_.hand_opt),
-      [&] { return retarget::ExtractHumanMotion(PipelineOptionsOf(pipeline_), demo->input); });
+      [&] { return retarget::ExtractHumanMotion(PipelineOptionsOf(pipeline_), pipeline_input); });
 
   MethodResult result;
   result.demos = demo->label;
-  retarget::PipelineInput pipeline_input = demo->input;
   if (!pipeline_.taxonomy_rules.empty()) {
     pipeline_input.taxonomy =
         &services.cache->Get<retarget::TaxonomyTable>(pipeline_.taxonomy_rules.string(), [&] {
@@ -152,13 +174,21 @@ MethodResult GraspDreamerMethod::Plan(const MethodInput& input, MethodServices& 
                                               pipeline_.taxonomy_rules.string());
         });
   }
-  // The table, seen in the observation, in the demonstration's object frame M.
-  if (input.support_z) pipeline_input.support_z = *input.support_z - model.p_WM.z();
   if (pipeline_.grasp_type_provider)
     pipeline_input.grasp_type =
         AskGraspTypeProvider(*pipeline_.grasp_type_provider, *demo, provider_cache);
-  const retarget::PipelineResult plan = retarget::RetargetHumanMotion(
-      PipelineOptionsOf(pipeline_), *input.hand, pipeline_input, motion);
+  // Ground truth reaches the pipeline only for the variants named after it.
+  std::optional<retarget::PipelineOracle> oracle;
+  if (pipeline_.object_geometry == "mesh" || pipeline_.part_source == "oracle") {
+    if (input.oracle.pieces_W == nullptr)
+      return MethodResult::Failure(
+          "missing_input",
+          fmt::format("object '{}' has no mesh for the oracle variant", input.object));
+    oracle = retarget::PipelineOracle{*input.oracle.pieces_W, *input.oracle.piece_labels};
+  }
+  const retarget::PipelineResult plan =
+      retarget::RetargetHumanMotion(PipelineOptionsOf(pipeline_), *input.hand, pipeline_input,
+                                    motion, oracle ? &*oracle : nullptr);
   std::vector<retarget::StageReport> stages = motion.stages;
   stages.insert(stages.end(), plan.stages.begin(), plan.stages.end());
   for (const retarget::StageReport& stage : stages) result.timings[stage.name] = stage.seconds;
@@ -168,7 +198,7 @@ MethodResult GraspDreamerMethod::Plan(const MethodInput& input, MethodServices& 
   result.details["finger_mapping"] = plan.mapping.fingertip;
   result.details["stages"] = StagesJson(stages);
   GraspPlan grasp;
-  grasp.grasp.X_WR = Eigen::Translation3d(model.p_WM) * plan.grasp.X_OR;
+  grasp.grasp.X_WR = plan.grasp.X_WR;
   grasp.grasp.q = plan.grasp.q;  // empty for a jaw: it closes at the pose
   result.plan = grasp;
   return result;

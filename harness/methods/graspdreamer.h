@@ -35,12 +35,16 @@ struct DemoSource {
 // The seed paper's ablation switches (retarget/pipeline.h).
 struct PipelineSwitches {
   bool hand_opt = true, taxonomy = true, contact = true;
+  // retarget::PipelineOptions' fields of the same names; "mesh" and "oracle"
+  // are oracle variants, named so.
+  std::string object_geometry = "observation", part_source = "demo";
   std::filesystem::path taxonomy_rules;  // empty: the built-in table
   // A VLM that decides the grasp type instead of the rules: its request is
   // {"task", "object", "part", "instruction", "types": [...]}, and it writes
   // {out}/grasp_type.json {"type": "<one of types>"}.
   std::optional<ProviderSpec> grasp_type_provider;
-  // "full", or the switches that are off: "hand_opt=off", "hand_opt=off,contact=off".
+  // "full", or what differs from it: "hand_opt=off", "hand_opt=off,contact=off",
+  // "object_geometry=mesh,part_source=oracle".
   std::string VariantName() const;
 };
 

@@ -10,24 +10,11 @@
 #include "harness/demo_generation.h"
 #include "harness/provider.h"
 #include "harness/suite.h"
-#include "render/raycast.h"
 
 namespace gd::harness {
 namespace {
 
 namespace fs = std::filesystem;
-
-// What a real camera sees before the hand comes in: the object alone, at its
-// frame-0 pose in the demonstration's camera.
-retarget::DepthImage ObservedDepth(const assets::DemoBundle& bundle,
-                                   const benchmarks::MiniObject& object) {
-  std::vector<render::RaycastSurface> surfaces;
-  for (const assets::TriangleMesh& piece : object.pieces)
-    surfaces.push_back({piece, {0.7, 0.7, 0.7}, 1});
-  const render::RaycastImage image = render::RaycastScene(std::move(surfaces))
-                                         .Render(bundle.camera, bundle.frames[0].X_CO->inverse());
-  return {image.width, image.height, image.depth};
-}
 
 void FillInput(GraspDreamerDemo& demo, const benchmarks::MiniObject& object,
                const benchmarks::MiniTask& task, const assets::DemoImages& images) {
@@ -37,10 +24,6 @@ void FillInput(GraspDreamerDemo& demo, const benchmarks::MiniObject& object,
   for (const auto& d : images.depth) in.depth.push_back({w, h, d});
   for (const auto& m : images.hand_mask) in.hand_mask.push_back({w, h, m});
   for (const auto& m : images.object_mask) in.object_mask.push_back({w, h, m});
-  if (demo.bundle.frame_count > 0 && demo.bundle.frames[0].X_CO)
-    in.observed_depth = ObservedDepth(demo.bundle, object);
-  in.pieces_O = object.pieces;
-  in.piece_labels = object.piece_labels;
   in.task = task.task;
   in.part = task.part;
   in.object_category = object.category;
@@ -54,17 +37,20 @@ uint64_t DemoSeed(const std::string& object, const std::string& task, int seed_i
 
 }  // namespace
 
-std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const DemoSource& source,
-                                                             const benchmarks::MiniObject& object,
-                                                             const benchmarks::MiniTask& task,
-                                                             int seed_index,
-                                                             const fs::path& provider_cache) {
+std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
+    const DemoSource& source, const benchmarks::MiniObject& object,
+    const benchmarks::MiniTask& task, int seed_index, const assets::Observation& observation,
+    const Eigen::Vector3d& p_WM, const fs::path& provider_cache) {
   auto demo = std::make_shared<GraspDreamerDemo>();
   assets::DemoImages images;
   if (source.kind == "synthetic") {
     benchmarks::synthetic::SyntheticDemoOptions options;
     options.seed = DemoSeed(object.code, task.task, seed_index);
     options.corruption = {source.profile, source.strength};
+    options.width = observation.camera.width;
+    options.height = observation.camera.height;
+    options.focal = observation.camera.fx;
+    options.X_OC = Eigen::Translation3d(-p_WM) * observation.X_WC;
     benchmarks::synthetic::SyntheticDemo synthetic =
         benchmarks::synthetic::MakeSyntheticDemo(object, task, options);
     demo->bundle = std::move(synthetic.bundle);
@@ -131,6 +117,8 @@ std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(const DemoSource& s
 retarget::PipelineOptions PipelineOptionsOf(const PipelineSwitches& switches) {
   retarget::PipelineOptions options;
   options.hand_opt = switches.hand_opt;
+  options.object_geometry = switches.object_geometry;
+  options.part_source = switches.part_source;
   options.taxonomy = switches.taxonomy;
   options.contact = switches.contact;
   return options;

@@ -13,9 +13,7 @@
 namespace gd::harness {
 
 // One demonstration, ready for the pipeline: the bundle, its images as
-// arrays, the observation (the object alone, ray-cast from the bundle's
-// camera at the object's frame-0 pose: what a real RGB-D camera would see
-// before the hand comes), the object and its task part.
+// arrays, the task and its part (the observation is the trial's).
 struct GraspDreamerDemo {
   assets::DemoBundle bundle;
   retarget::PipelineInput input;  // input.bundle points at `bundle`
@@ -26,7 +24,9 @@ struct GraspDreamerDemo {
 // Makes or reads the demonstration of `task` on `object` for the method's
 // demo source, sample `seed_index`:
 //  - synthetic: MakeSyntheticDemo with the profile and strength, seeded by
-//    (object, task, seed_index);
+//    (object, task, seed_index), its frame 0 seen from `observation`'s
+//    camera (the generator is conditioned on the observation image), the
+//    model placed at p_WM;
 //  - folder: <dir>/<object code>/<task>/ (with seed_index > 0:
 //    <dir>/<object>/<task>/<seed_index>/);
 //  - providers: GenerateDemo with the file's providers, cached under
@@ -35,7 +35,8 @@ struct GraspDreamerDemo {
 // generation fails or every try is rejected.
 std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
     const DemoSource& source, const benchmarks::MiniObject& object,
-    const benchmarks::MiniTask& task, int seed_index, const std::filesystem::path& provider_cache);
+    const benchmarks::MiniTask& task, int seed_index, const assets::Observation& observation,
+    const Eigen::Vector3d& p_WM, const std::filesystem::path& provider_cache);
 
 // The pipeline's options for the method's switches.
 retarget::PipelineOptions PipelineOptionsOf(const PipelineSwitches& switches);

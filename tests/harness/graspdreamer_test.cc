@@ -7,9 +7,13 @@
 #include <nlohmann/json.hpp>
 
 #include "assets/error.h"
+#include "assets/npy.h"
+#include "assets/npz.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
+#include "harness/registry.h"
 #include "harness/runner.h"
+#include "render/raycast.h"
 #include "results/clustered.h"
 #include "results/paired.h"
 #include "results/run_dir.h"
@@ -93,6 +97,25 @@ TEST(GraspDreamerSuiteTest, BadSourcesAndKeysNameTheKey) {
                gd::InputError);
 }
 
+// A synthetic demonstration whose frame 0 is the trial's observation view
+// (a generated video starts from the observation image), and that view.
+struct ObservedDemo {
+  gd::harness::BenchmarkObject object;
+  gd::assets::Observation seen;
+  gd::benchmarks::synthetic::SyntheticDemoOptions options;
+};
+ObservedDemo ObservedDemoOptions(const Suite& suite, const std::string& code) {
+  ObservedDemo out;
+  out.object = gd::harness::MakeBenchmark(suite.benchmarks[0])->LoadObject(code);
+  out.seen =
+      gd::harness::RenderObservation(suite.observation, out.object.pieces, out.object.support_z, 0);
+  out.options.width = out.seen.camera.width;
+  out.options.height = out.seen.camera.height;
+  out.options.focal = out.seen.camera.fx;
+  out.options.X_OC = Eigen::Translation3d(-out.object.demo_model->p_WM) * out.seen.X_WC;
+  return out;
+}
+
 TEST(GraspDreamerTrialTest, EveryStageRunsOnAScaleDriftDemonstration) {
   const Suite suite =
       MiniSuite("[allegro]", "  - {name: graspdreamer, demos: \"synthetic:scale-drift\"}");
@@ -106,7 +129,7 @@ TEST(GraspDreamerTrialTest, EveryStageRunsOnAScaleDriftDemonstration) {
   EXPECT_GT(hand_opt["values"]["mean_scale"].get<double>(), 0.5);
   EXPECT_LT(hand_opt["values"]["mean_scale"].get<double>(), 0.67);
   EXPECT_LT(hand_opt["values"]["icp_rms_after_mm"].get<double>(), 2.0);
-  EXPECT_TRUE(Stage(record, "depth_calibration")["ran"]);
+  EXPECT_TRUE(Stage(record, "registration")["ran"]);
   EXPECT_EQ(nlohmann::json::parse(record.details_json)["grasp_type"], "LargeDiameter");
   const nlohmann::json contact = Stage(record, "contact");
   EXPECT_TRUE(contact["ran"]);
@@ -145,7 +168,8 @@ TEST(GraspDreamerTrialTest, UserRulesAndAProviderDecideTheGraspType) {
 TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
   gd::testing::ScratchDir dir("gd-folder-demos");
   const gd::benchmarks::MiniObject mug = gd::benchmarks::BuildMiniObjects().front();
-  gd::benchmarks::synthetic::SyntheticDemoOptions options;
+  gd::benchmarks::synthetic::SyntheticDemoOptions options =
+      ObservedDemoOptions(MiniSuite("[shadow]", "  - graspdreamer"), mug.code).options;
   options.corruption = {"depth-affine", 1.0};
   gd::benchmarks::synthetic::WriteSyntheticDemo(
       dir.path() / "veo" / mug.code / mug.tasks[0].task,
@@ -157,8 +181,8 @@ TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
       gd::harness::RunOneTrial(suite, Find(suite, mug.code, mug.tasks[0].task));
   ASSERT_NE(ok.status, gd::results::TrialStatus::kError) << ok.reason;
   EXPECT_EQ(ok.demos, "synthetic");  // the bundle's generator
-  // The PNG depth went through the affine error; calibration takes it out.
-  const nlohmann::json calibration = Stage(ok, "depth_calibration");
+  // The PNG depth went through the affine error; registration takes it out.
+  const nlohmann::json calibration = Stage(ok, "registration");
   EXPECT_TRUE(calibration["ran"]);
   EXPECT_GT(calibration["values"]["rms_before_mm"].get<double>(), 5.0);
   EXPECT_LT(calibration["values"]["rms_after_mm"].get<double>(), 3.0);
@@ -170,6 +194,84 @@ TEST(GraspDreamerTrialTest, ReadsBundlesFromAFolderByObjectAndTask) {
   EXPECT_EQ(missing.metrics.at("success"), 0);
   EXPECT_EQ(missing.outcome, "invalid_input");
   EXPECT_THAT(missing.reason, HasSubstr("mini-knife/cut"));
+}
+
+std::string F8(const std::vector<int64_t>& shape, const std::vector<double>& values) {
+  return gd::assets::EncodeNpy("<f8", shape, values.data());
+}
+
+// A real tool chain's bundle: HaMeR's per-frame files and Video-Depth-
+// Anything's depths (no object pose anywhere), imported by `gdbench demo
+// import`, then run on the mini mug. The files hold a synthetic hand's
+// motion seen from the trial's observation camera, as HaMeR's crop camera
+// (f = 5000/256 · 320 px: the hand 19.5 times farther, its shape metric) and
+// a depth model with a 5 % scale error would report it.
+TEST(GraspDreamerTrialTest, AnImportedBundleWithoutObjectPosesRunsEndToEnd) {
+  gd::testing::ScratchDir dir("gd-imported");
+  Suite suite = MiniSuite("[allegro]", "  - graspdreamer");
+  const ObservedDemo observed = ObservedDemoOptions(suite, "mini-mug");
+  const gd::assets::Observation& seen = observed.seen;
+  const gd::benchmarks::MiniObject& model = observed.object.demo_model->object;
+  const gd::benchmarks::synthetic::SyntheticDemo demo =
+      gd::benchmarks::synthetic::MakeSyntheticDemo(model, model.tasks[0], observed.options);
+  const int W = seen.camera.width, H = seen.camera.height, T = demo.bundle.frame_count;
+  const double hamer_focal = 5000.0 / 256 * std::max(W, H), box = std::max(W, H);
+  std::vector<float> depths;
+  fs::create_directories(dir.path() / "hamer");
+  for (int t = 0; t < T; ++t) {
+    gd::render::WriteRgbPng(dir.path() / "frames" / fmt::format("{:05d}.png", t), demo.images[t]);
+    for (float d : demo.images[t].depth) depths.push_back(1.05f * d);
+    const gd::assets::DemoFrame& frame = demo.bundle.frames[t];
+    // HaMeR's hand: the metric shape about the wrist, placed where the wrist's
+    // pixel and the hand's size in the image put it for HaMeR's focal length.
+    const Eigen::Vector3d& wrist = frame.keypoints_C[0];
+    const Eigen::Vector3d t_full(wrist.x(), wrist.y(), wrist.z() * hamer_focal / seen.camera.fx);
+    std::vector<double> kp, R;
+    for (int i = 0; i < 21; ++i)
+      for (int a = 0; a < 3; ++a) kp.push_back(frame.keypoints_C[i][a] - wrist[a]);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R.push_back(frame.X_CW.linear()(r, c));
+    const double s = 2 * hamer_focal / (box * t_full.z());
+    gd::assets::WriteNpz(dir.path() / "hamer" / fmt::format("{:05d}.npz", t),
+                         {{"pred_keypoints_3d", F8({21, 3}, kp)},
+                          {"pred_cam", F8({3}, {s, t_full.x(), t_full.y()})},
+                          {"global_orient", F8({1, 3, 3}, R)},
+                          {"box_center", F8({2}, {W / 2.0, H / 2.0})},
+                          {"box_size", F8({}, {box})},
+                          {"img_size", F8({2}, {double(W), double(H)})},
+                          {"right", F8({}, {1})}},
+                         false);
+  }
+  gd::assets::WriteNpz(dir.path() / "depths.npz",
+                       {{"depths", gd::assets::EncodeNpy("<f4", {T, H, W}, depths.data())}}, true);
+  const fs::path bundle = dir.path() / "veo/mini-mug/drink";
+  const std::string import = fmt::format(
+      "'{}' demo import --hamer '{}' --depth '{}' --depth-units metres --frames '{}' --task drink "
+      "--object mini-mug --part handle --generator test-video-model --grasp-frame {} --out '{}' "
+      "2> '{}'",
+      GD_GDBENCH, (dir.path() / "hamer").string(), (dir.path() / "depths.npz").string(),
+      (dir.path() / "frames").string(), demo.bundle.grasp_frame, bundle.string(),
+      (dir.path() / "stderr.txt").string());
+  ASSERT_EQ(std::system(import.c_str()), 0) << gd::testing::ReadFile(dir.path() / "stderr.txt");
+  const gd::assets::DemoBundle imported = gd::assets::ReadDemoBundle(bundle);
+  ASSERT_FALSE(imported.frames[0].X_CO);
+
+  suite = MiniSuite("[allegro]", fmt::format("  - {{name: graspdreamer, demos: \"folder:{}\"}}",
+                                             (dir.path() / "veo").string()));
+  const gd::results::TrialRecord record =
+      gd::harness::RunOneTrial(suite, Find(suite, "mini-mug", "drink"));
+  ASSERT_NE(record.status, gd::results::TrialStatus::kError) << record.reason;
+  // Planned and simulated: the outcome is the simulation's, not a planning failure.
+  EXPECT_TRUE(record.outcome == "held" || record.outcome == "moved" || record.outcome == "dropped")
+      << record.outcome << ": " << record.reason;
+  const nlohmann::json registration = Stage(record, "registration");
+  EXPECT_TRUE(registration["ran"]) << registration.dump();
+  EXPECT_NEAR(registration["values"]["scale"].get<double>(), 1 / 1.05, 0.01);
+  const nlohmann::json details = nlohmann::json::parse(record.details_json);
+  int contacts = 0;
+  for (const auto& [link, count] : details["contacts_per_link"].items())
+    contacts += count.get<int>();
+  EXPECT_GT(contacts, 0) << details.dump();
 }
 
 TEST(GraspDreamerTrialTest, AFailingProviderIsTheTrialsStatusWithItsStderr) {

@@ -1,0 +1,38 @@
+#pragma once
+
+// What the robot's camera sees of a trial before it acts: one RGB-D view of
+// the object in its scene, from a camera with known intrinsics and pose.
+//
+// Frames: C is the camera (OpenCV: x right, y down, z forward), W the
+// benchmark's world; X_WC is the robot's camera calibration, which a real
+// robot knows. Units: metres; images row-major from the top-left pixel.
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "assets/demo_bundle.h"
+
+namespace gd::assets {
+
+struct Observation {
+  CameraIntrinsics camera;
+  Eigen::Isometry3d X_WC = Eigen::Isometry3d::Identity();
+  std::vector<float> depth;          // m along +z of C, 0 where the sensor gave none
+  std::vector<uint8_t> rgb;          // 3 per pixel, or empty
+  std::vector<uint8_t> object_mask;  // nonzero on the object (the perception's answer)
+  // Where the images came from ("rendered", "capture:<dir>") and who drew the
+  // mask ("oracle": the renderer's labels). Tables name an oracle's variant.
+  std::string source, perception;
+
+  float DepthAt(int u, int v) const { return depth[static_cast<size_t>(v) * camera.width + u]; }
+  bool MaskAt(int u, int v) const {
+    return object_mask[static_cast<size_t>(v) * camera.width + u] != 0;
+  }
+
+  // The masked depth back-projected, in C (m); every `stride`-th pixel in x and y.
+  std::vector<Eigen::Vector3d> ObjectCloud_C(int stride = 1) const;
+};
+
+}  // namespace gd::assets

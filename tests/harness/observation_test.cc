@@ -1,0 +1,191 @@
+// The observation a trial's method sees, the demonstration registered to it,
+// and what the pipeline may not see.
+
+#include "harness/observation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "assets/error.h"
+#include "benchmarks/mini/mini_suite.h"
+#include "benchmarks/synthetic/synthetic_demo.h"
+#include "render/depth_noise.h"
+#include "retarget/pipeline.h"
+#include "retarget/registration.h"
+
+namespace {
+
+using gd::benchmarks::MiniObject;
+using gd::benchmarks::synthetic::SyntheticDemo;
+
+const MiniObject& Mug() {
+  static const MiniObject mug = gd::benchmarks::BuildMiniObjects().front();
+  return mug;
+}
+
+// The mug at W's origin, seen by the default observation camera.
+gd::assets::Observation MugObservation(const gd::harness::ObservationOptions& options = {}) {
+  return gd::harness::RenderObservation(options, Mug().pieces, std::nullopt, 7);
+}
+
+SyntheticDemo DemoFrom(const gd::assets::Observation& observation, const std::string& profile) {
+  gd::benchmarks::synthetic::SyntheticDemoOptions options;
+  options.seed = 3;
+  options.width = observation.camera.width;
+  options.height = observation.camera.height;
+  options.focal = observation.camera.fx;
+  options.X_OC = observation.X_WC;
+  options.corruption = {profile, 1.0};
+  return gd::benchmarks::synthetic::MakeSyntheticDemo(Mug(), Mug().tasks.front(), options);
+}
+
+gd::retarget::DepthImage Depth(const gd::render::RaycastImage& image) {
+  return {image.width, image.height, image.depth};
+}
+
+gd::retarget::MaskImage ObjectMask(const gd::render::RaycastImage& image) {
+  gd::retarget::MaskImage mask{image.width, image.height, {}};
+  for (int label : image.label)
+    mask.in.push_back(label > 0 && label < gd::benchmarks::synthetic::kSyntheticHandLabel);
+  return mask;
+}
+
+TEST(ObservationTest, TheViewSeesTheObjectOnItsTableAndTheMaskIsTheObjects) {
+  const double table = Mug().pieces.front().Bounds().min().z();
+  const gd::assets::Observation seen = gd::harness::RenderObservation({}, Mug().pieces, table, 1);
+  int object = 0, table_pixels = 0;
+  for (size_t i = 0; i < seen.depth.size(); ++i) {
+    if (seen.object_mask[i]) ++object;
+    if (!seen.object_mask[i] && seen.depth[i] > 0) ++table_pixels;
+  }
+  EXPECT_GT(object, 1000);
+  EXPECT_GT(table_pixels, 10000);
+  // Every masked point back-projects onto the mug's box (W through X_WC).
+  Eigen::AlignedBox3d box;
+  for (const auto& piece : Mug().pieces) box.extend(piece.Bounds());
+  box.extend(box.min() - Eigen::Vector3d::Constant(1e-3));
+  box.extend(box.max() + Eigen::Vector3d::Constant(1e-3));
+  for (const Eigen::Vector3d& p_C : seen.ObjectCloud_C(5))
+    EXPECT_TRUE(box.contains(seen.X_WC * p_C)) << (seen.X_WC * p_C).transpose();
+  EXPECT_EQ(seen.perception, "oracle");
+}
+
+TEST(ObservationTest, StructuredLightNoiseQuantisesPerturbsAndDropsEdges) {
+  gd::harness::ObservationOptions options;
+  const gd::assets::Observation clean = MugObservation(options);
+  options.noise.model = "structured-light";
+  const gd::assets::Observation noisy = MugObservation(options);
+  int dropped = 0, changed = 0, valid = 0;
+  double sum_sq = 0;
+  for (size_t i = 0; i < clean.depth.size(); ++i) {
+    if (clean.depth[i] <= 0 || !clean.object_mask[i]) continue;
+    ++valid;
+    if (noisy.depth[i] == 0) {
+      ++dropped;
+      continue;
+    }
+    const double e = noisy.depth[i] - clean.depth[i];
+    changed += std::abs(e) > 1e-6;
+    sum_sq += e * e;
+  }
+  ASSERT_GT(valid, 1000);
+  EXPECT_GT(dropped, 0);
+  EXPECT_LT(dropped, valid / 4);  // only at edges
+  EXPECT_GT(changed, valid / 2);
+  // σ = 0.2 % of ~0.6 m plus a ~1.7 mm step's rounding: a few millimetres.
+  const double rms = std::sqrt(sum_sq / (valid - dropped));
+  EXPECT_GT(rms, 0.5e-3);
+  EXPECT_LT(rms, 4e-3);
+  gd::render::DepthNoiseOptions bad;
+  bad.model = "kinect";
+  EXPECT_THROW(gd::render::ApplyDepthNoise(bad, clean.camera, clean.depth, 0), gd::InputError);
+}
+
+// Known answer: the generator moved the video's object 5 mm and 3° and
+// scaled it by 3 % against the observation; registration takes it back.
+TEST(RegistrationTest, RecoversAnInjectedGeneratorDrift) {
+  const gd::assets::Observation seen = MugObservation();
+  const SyntheticDemo demo = DemoFrom(seen, "generator-drift");
+  const auto& truth = demo.truth;
+  ASSERT_NEAR(std::abs(truth.drift_scale - 1), 0.03, 1e-12);
+  const gd::retarget::MaskImage seen_mask{seen.camera.width, seen.camera.height, seen.object_mask};
+  const gd::retarget::RegistrationResult fit = gd::retarget::RegisterToObservation(
+      {}, seen.camera, Depth(demo.images[0]), ObjectMask(demo.images[0]),
+      {seen.camera.width, seen.camera.height, seen.depth}, seen_mask);
+  ASSERT_TRUE(fit.registered) << fit.reason;
+  const gd::retarget::Similarity& S = fit.video_to_observation;
+  EXPECT_NEAR(S.scale * truth.drift_scale, 1, 0.01);
+  const double turn = Eigen::AngleAxisd(S.R * truth.X_drift.linear()).angle() * 180 / M_PI;
+  EXPECT_LT(turn, 1.0);
+  // Where the mug's points end up: each observed point, drifted into the
+  // video and registered back, lands within 2 mm of where it was.
+  double worst = 0;
+  for (const Eigen::Vector3d& p_C : seen.ObjectCloud_C(4)) {
+    const Eigen::Vector3d video = truth.drift_scale * (truth.X_drift * p_C);
+    worst = std::max(worst, (S(video) - p_C).norm());
+  }
+  EXPECT_LT(worst, 2e-3);
+  // The same-pixel start alone does not get there: the closest-point rounds do.
+  EXPECT_GT(fit.rms_before, fit.rms_after);
+}
+
+// What the method may not see: the benchmark's part labels and mesh (its
+// back side included) and the bundle's object poses. Changing them leaves
+// the default plan as it was; the oracle variants, which read them, move.
+TEST(PipelineInputTest, GroundTruthReachesOnlyTheOracleVariants) {
+  const gd::assets::HandModel hand = gd::assets::LoadHand("allegro");
+  const gd::assets::Observation seen = MugObservation();
+  const SyntheticDemo demo = DemoFrom(seen, "clean");
+  gd::retarget::PipelineInput input;
+  input.bundle = &demo.bundle;
+  input.observation = &seen;
+  for (const auto& image : demo.images) {
+    input.depth.push_back(Depth(image));
+    input.object_mask.push_back(ObjectMask(image));
+    gd::retarget::MaskImage hand_mask{image.width, image.height, {}};
+    for (int label : image.label)
+      hand_mask.in.push_back(label == gd::benchmarks::synthetic::kSyntheticHandLabel);
+    input.hand_mask.push_back(hand_mask);
+  }
+  input.task = Mug().tasks.front().task;
+  input.part = Mug().tasks.front().part;
+  input.object_category = Mug().category;
+  const gd::retarget::PipelineOracle truth{Mug().pieces, Mug().piece_labels};
+
+  // The changed world: labels swapped between parts, the back half of every
+  // piece gone, object poses in the bundle moved by 10 cm.
+  gd::retarget::PipelineOracle changed = truth;
+  for (std::string& label : changed.piece_labels) label = label == input.part ? "body" : input.part;
+  for (auto& piece : changed.pieces_W) piece.vertices.row(1).array() *= 0.5;
+  gd::assets::DemoBundle moved_bundle = demo.bundle;
+  for (auto& frame : moved_bundle.frames) frame.X_CO->translation() += Eigen::Vector3d(0.1, 0, 0);
+  gd::retarget::PipelineInput changed_input = input;
+  changed_input.bundle = &moved_bundle;
+
+  auto plan = [&](const std::string& geometry, const std::string& part_source,
+                  const gd::retarget::PipelineInput& in, const gd::retarget::PipelineOracle& o) {
+    gd::retarget::PipelineOptions options;
+    options.object_geometry = geometry;
+    options.part_source = part_source;
+    return gd::retarget::RunGraspDreamer(options, hand, in, &o).grasp;
+  };
+  auto same = [](const gd::retarget::PlanStep& a, const gd::retarget::PlanStep& b) {
+    if (!a.X_WR.isApprox(b.X_WR, 1e-12) || a.q.size() != b.q.size()) return false;
+    for (size_t i = 0; i < a.q.size(); ++i)
+      if (std::abs(a.q[i] - b.q[i]) > 1e-12) return false;
+    return true;
+  };
+  EXPECT_TRUE(same(plan("observation", "demo", input, truth),
+                   plan("observation", "demo", changed_input, changed)));
+  EXPECT_FALSE(same(plan("observation", "oracle", input, truth),
+                    plan("observation", "oracle", changed_input, changed)));
+  EXPECT_FALSE(
+      same(plan("mesh", "demo", input, truth), plan("mesh", "demo", changed_input, changed)));
+  // Without ground truth an oracle variant refuses rather than guess.
+  gd::retarget::PipelineOptions oracle_options;
+  oracle_options.object_geometry = "mesh";
+  EXPECT_THROW(gd::retarget::RunGraspDreamer(oracle_options, hand, input, nullptr), gd::InputError);
+}
+
+}  // namespace
