@@ -91,7 +91,8 @@ std::vector<TriangleMesh> DexGraspNetObject::ScaledPieces(double scale) const {
   return scaled;
 }
 
-DexGraspNetDataset::DexGraspNetDataset(fs::path root) : root_(std::move(root)) {
+DexGraspNetDataset::DexGraspNetDataset(fs::path root, fs::path annotations)
+    : root_(std::move(root)), annotations_(std::move(annotations)) {
   std::error_code ec;
   if (!fs::is_directory(root_ / "meshdata", ec)) {
     throw InputError(
@@ -122,13 +123,20 @@ DexGraspNetObject DexGraspNetDataset::LoadObject(const std::string& code) const 
   object.code = code;
   object.mesh_path = root_ / "meshdata" / code / "coacd" / "decomposed.obj";
   object.pieces = ReadMeshGroups(object.mesh_path);
-  const fs::path parts = object.mesh_path.parent_path() / "parts.json";
   std::error_code ec;
+  auto annotation = [&](const char* name) {
+    if (!annotations_.empty() && fs::is_regular_file(annotations_ / code / name, ec))
+      return annotations_ / code / name;
+    return object.mesh_path.parent_path() / name;
+  };
+  const fs::path parts = annotation("parts.json");
   if (fs::is_regular_file(parts, ec)) {
     PartLabels labels = ReadMeshPartLabels(parts, object.pieces);
     (labels.per == "face" ? object.face_labels : object.piece_labels) = std::move(labels.labels);
     object.part_names = std::move(labels.parts);
   }
+  const fs::path tasks = annotation("tasks.json");
+  if (fs::is_regular_file(tasks, ec)) object.tasks = ReadObjectTasks(tasks, object.part_names);
   return object;
 }
 

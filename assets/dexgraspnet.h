@@ -3,10 +3,12 @@
 #include <Eigen/Geometry>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "assets/mesh.h"
+#include "assets/object_task.h"
 #include "assets/py_value.h"
 
 namespace gd::assets {
@@ -45,6 +47,8 @@ struct DexGraspNetObject {
   std::vector<std::string> piece_labels;
   std::vector<std::string> face_labels;
   std::vector<std::string> part_names;
+  // From tasks.json (beside parts.json); none without the file.
+  std::optional<ObjectTasks> tasks;
 
   std::vector<TriangleMesh> ScaledPieces(double scale) const;
 };
@@ -54,7 +58,10 @@ struct DexGraspNetObject {
 class DexGraspNetDataset {
  public:
   // Throws gd::InputError when `root` has no `meshdata` folder.
-  explicit DexGraspNetDataset(std::filesystem::path root);
+  // `annotations`, when set, holds `<code>/parts.json` and `<code>/tasks.json`,
+  // read instead of the ones beside the mesh (labels kept apart from a
+  // read-only dataset).
+  explicit DexGraspNetDataset(std::filesystem::path root, std::filesystem::path annotations = {});
 
   const std::filesystem::path& root() const { return root_; }
   std::vector<std::string> ObjectCodes() const;  // sorted
@@ -67,7 +74,7 @@ class DexGraspNetDataset {
   std::vector<GraspRecord> LoadGrasps(const std::string& code) const;
 
  private:
-  std::filesystem::path root_;
+  std::filesystem::path root_, annotations_;
 };
 
 }  // namespace gd::assets

@@ -77,7 +77,7 @@ class RunContext {
     input.seed = trial.seed;
     if (!object.pieces.empty()) input.oracle.pieces_W = &ScaledPieces(trial, object);
     if (!object.piece_labels.empty()) input.oracle.piece_labels = &object.piece_labels;
-    if (object.demo_model) input.oracle.demo_model = &*object.demo_model;
+    if (object.demo_model) input.oracle.demo_model = &ScaledDemoModel(trial, object);
     if ((needs.inputs & kObservation) && !object.pieces.empty())
       input.observation = &ObservationOf(trial, object, input.support_z);
     return input;
@@ -102,6 +102,17 @@ class RunContext {
           std::vector<assets::TriangleMesh> pieces = object.pieces;
           for (assets::TriangleMesh& piece : pieces) piece.vertices *= trial.scale;
           return pieces;
+        });
+  }
+
+  const DemoModel& ScaledDemoModel(const TrialSpec& trial, const BenchmarkObject& object) {
+    if (trial.scale == 1) return *object.demo_model;
+    return cache_.Get<DemoModel>(
+        fmt::format("demo-model|{}|{}|{:.17g}", trial.benchmark, object.code, trial.scale), [&] {
+          DemoModel model = *object.demo_model;
+          for (assets::TriangleMesh& piece : model.object.pieces) piece.vertices *= trial.scale;
+          model.p_WM *= trial.scale;
+          return model;
         });
   }
 

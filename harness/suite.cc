@@ -209,10 +209,10 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
   for (size_t i = 0; i < root["benchmarks"].size(); ++i) {
     const YAML::Node b = root["benchmarks"][i];
     const std::string where = fmt::format("benchmarks.{}", i);
-    CheckYamlKeys(
-        b,
-        {"name", "root", "split", "objects", "grasps_per_object", "hands", "methods", "protocol"},
-        source, where);
+    CheckYamlKeys(b,
+                  {"name", "root", "annotations", "split", "objects", "grasps_per_object", "hands",
+                   "methods", "protocol"},
+                  source, where);
     const SuiteNode entry(b, source, where, base_dir);
     BenchmarkSpec spec;
     const std::string names = fmt::format("{}", fmt::join(BenchmarkKindNames(), ", "));
@@ -221,6 +221,7 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     if (kind == nullptr)
       entry.Fail("name", fmt::format("expected {}, found '{}'", names, spec.name));
     if (b["root"]) spec.root = entry.Path("root");
+    if (b["annotations"]) spec.annotations = entry.Path("annotations");
     if (kind->needs_root && !kind->generate && spec.root.empty())
       entry.Fail("root", fmt::format("a {} benchmark needs a root", spec.name));
     spec.split = b["split"] ? entry.Get<std::string>("split", "a name") : spec.name;
@@ -333,6 +334,8 @@ std::string ResolvedYaml(const Suite& suite) {
   for (const BenchmarkSpec& b : suite.benchmarks) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << b.name;
     if (!b.root.empty()) out << YAML::Key << "root" << YAML::Value << b.root.string();
+    if (!b.annotations.empty())
+      out << YAML::Key << "annotations" << YAML::Value << b.annotations.string();
     out << YAML::Key << "split" << YAML::Value << b.split;
     out << YAML::Key << "objects" << YAML::Value << YAML::Flow << b.objects;
     out << YAML::Key << "grasps_per_object" << YAML::Value << b.grasps_per_object;

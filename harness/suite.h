@@ -24,6 +24,9 @@ struct BenchmarkSpec {
   std::filesystem::path
       root;           // the kind's tree on disk; relative paths are relative to the suite file
   std::string split;  // a label for tables ("sample", "mini", ...); taskgrasp: the fold
+  // Annotations kept apart from the tree (dexgraspnet: <dir>/<code>/parts.json
+  // and tasks.json); relative to the suite file. Empty: none.
+  std::filesystem::path annotations;
   std::vector<std::string> objects;  // object codes to use; empty = all
   int grasps_per_object = 0;         // > 0: an evenly spaced subset of each object's records
   std::vector<std::string> hands;    // names of the suite's hands to run here; empty = all

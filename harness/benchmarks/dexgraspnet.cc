@@ -1,6 +1,7 @@
 // The `dexgraspnet` benchmark: a DexGraspNet tree at `root`
 // (meshdata/<code>/coacd/decomposed.obj, dataset/<code>.npy), one trial per
-// grasp record (an evenly spaced `grasps_per_object` subset when set),
+// grasp record (an evenly spaced `grasps_per_object` subset when set), and
+// one per (object, task) for objects with a tasks.json, at its scale;
 // scored by the success protocol's simulation.
 
 #include <fmt/format.h>
@@ -14,13 +15,29 @@ namespace {
 
 class DexGraspNetBenchmark : public Benchmark {
  public:
-  explicit DexGraspNetBenchmark(const BenchmarkSpec& spec) : Benchmark(spec), dataset_(spec.root) {}
+  explicit DexGraspNetBenchmark(const BenchmarkSpec& spec)
+      : Benchmark(spec), dataset_(spec.root, spec.annotations) {}
 
   std::vector<TrialUnit> Units(UnitKind kind) const override {
     std::vector<TrialUnit> units;
-    if (kind != UnitKind::kStoredGrasp) return units;
     const std::vector<std::string> codes =
         spec().objects.empty() ? dataset_.ObjectCodes() : spec().objects;
+    if (kind == UnitKind::kTask) {
+      for (const std::string& code : codes) {
+        // Only objects with tasks have task trials; a tasks.json that cannot
+        // be read yields one trial that carries the error.
+        try {
+          const assets::DexGraspNetObject object = dataset_.LoadObject(code);
+          if (!object.tasks) continue;
+          for (const assets::ObjectTask& task : object.tasks->tasks)
+            units.push_back({code, -1, task.task, object.tasks->scale});
+        } catch (const InputError&) {
+          units.push_back({code, -1, "(unreadable)", 1});
+        }
+      }
+      return units;
+    }
+    if (kind != UnitKind::kStoredGrasp) return units;
     for (const std::string& code : codes) {
       if (!dataset_.HasGrasps(code)) continue;
       // A file that cannot be read still yields its trials, each with the error.
@@ -50,6 +67,10 @@ class DexGraspNetBenchmark : public Benchmark {
     object.pieces = loaded.pieces;
     object.piece_labels = loaded.piece_labels;
     object.input_hash = FileHash(loaded.mesh_path);
+    if (loaded.tasks) {
+      object.category = loaded.tasks->category;
+      object.tasks = loaded.tasks->tasks;
+    }
     if (dataset_.HasGrasps(code)) {
       object.grasps = dataset_.LoadGrasps(code);
       object.input_hash += "+" + FileHash(dataset_.GraspFile(code));
@@ -70,7 +91,7 @@ class DexGraspNetBenchmark : public Benchmark {
 const bool kRegistered = RegisterBenchmarkKind(
     {"dexgraspnet",
      "a DexGraspNet tree: one trial per stored grasp record, scored in simulation",
-     {UnitKind::kStoredGrasp},
+     {UnitKind::kStoredGrasp, UnitKind::kTask},
      kOracleObject | kObservation,
      /*needs_root=*/true,
      nullptr,

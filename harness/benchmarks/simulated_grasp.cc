@@ -134,7 +134,7 @@ std::string CategoryOfCode(const std::string& code) {
 DemoModel RealObjectModel(const BenchmarkObject& object) {
   DemoModel model;
   model.object.code = object.code;
-  model.object.category = CategoryOfCode(object.code);
+  model.object.category = object.category.empty() ? CategoryOfCode(object.code) : object.category;
   model.object.pieces = object.pieces;
   model.object.piece_labels = object.piece_labels;
   model.object.tasks = object.tasks;

@@ -1,5 +1,6 @@
 #include "assets/dexgraspnet.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <set>
 
 #include "assets/error.h"
+#include "assets/object_task.h"
 #include "tests/support/test_support.h"
 
 namespace {
@@ -122,6 +124,64 @@ TEST(DexGraspNetTest, BadRecordsAreMarkedNotFatal) {
   EXPECT_NE(no_wrist.invalid_reason.find("WRJRz"), std::string::npos) << no_wrist.invalid_reason;
   EXPECT_THROW(gd::assets::ParseGraspRecord(PyValue::Float(1), 2, "f.npy: record 2"),
                gd::InputError);
+}
+
+}  // namespace
+
+namespace {
+
+// tasks.json beside parts.json, in an annotation folder kept apart from the
+// tree: what it holds, and what it refuses by file and key.
+TEST(ObjectTasksTest, TheSampleAnnotationsGiveTasksOnLabelledParts) {
+  GD_REQUIRE_SHARED_DATA();
+  const gd::assets::DexGraspNetDataset dataset(
+      gd::testing::SharedDataDir() / "dexgraspnet_sample",
+      std::filesystem::path(GD_SOURCE_DIR) / "benchmarks/annotations/dexgraspnet_sample");
+  const gd::assets::DexGraspNetObject mug =
+      dataset.LoadObject("core-mug-8570d9a8d24cb0acbebd3c0c0c70fb03");
+  ASSERT_TRUE(mug.tasks);
+  EXPECT_EQ(mug.tasks->category, "mug");
+  EXPECT_DOUBLE_EQ(mug.tasks->scale, 0.1);
+  ASSERT_EQ(mug.tasks->tasks.size(), 2u);
+  EXPECT_EQ(mug.tasks->tasks[0].part, "handle");
+  // The handle is the four thin pieces of the loop below the body (regions.yaml).
+  std::vector<int> handle;
+  for (size_t i = 0; i < mug.piece_labels.size(); ++i)
+    if (mug.piece_labels[i] == "handle") handle.push_back(static_cast<int>(i));
+  EXPECT_EQ(handle, (std::vector<int>{3, 22, 23, 24}));
+  // Without the annotation folder the tree alone has neither.
+  const gd::assets::DexGraspNetObject bare =
+      gd::assets::DexGraspNetDataset(gd::testing::SharedDataDir() / "dexgraspnet_sample")
+          .LoadObject("core-mug-8570d9a8d24cb0acbebd3c0c0c70fb03");
+  EXPECT_FALSE(bare.tasks);
+  EXPECT_TRUE(bare.piece_labels.empty());
+}
+
+TEST(ObjectTasksTest, BadFilesNameTheFileAndKey) {
+  gd::testing::ScratchDir dir("tasks-json");
+  const auto path = dir.path() / "tasks.json";
+  auto error = [&](const std::string& text, const std::vector<std::string>& parts = {}) {
+    gd::testing::WriteFile(path, text);
+    try {
+      gd::assets::ReadObjectTasks(path, parts);
+    } catch (const gd::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_THAT(
+      error(R"({"schema": 1, "category": "mug", "tasks": [{"task": "drink", )"
+            R"("instruction": "Drink.", "part": "spout"}]})",
+            {"handle", "body"}),
+      ::testing::AllOf(::testing::HasSubstr(path.string()), ::testing::HasSubstr("tasks[0].part"),
+                       ::testing::HasSubstr("'spout' is not one of the object's parts")));
+  EXPECT_THAT(error(R"({"schema": 1, "category": "mug", "tasks": [{"task": "drink"}]})"),
+              ::testing::HasSubstr("key 'tasks[0].instruction'"));
+  EXPECT_THAT(error(R"({"schema": 1, "category": "mug", "scale": 0, "tasks": []})"),
+              ::testing::HasSubstr("key 'scale': expected a number > 0"));
+  EXPECT_THAT(error(R"({"schema": 1, "category": "mug", "taks": []})"),
+              ::testing::HasSubstr("unknown key 'taks'"));
+  EXPECT_THAT(error("{"), ::testing::HasSubstr("malformed JSON"));
 }
 
 }  // namespace

@@ -274,6 +274,29 @@ TEST(GraspDreamerTrialTest, AnImportedBundleWithoutObjectPosesRunsEndToEnd) {
   EXPECT_GT(contacts, 0) << details.dump();
 }
 
+// The paper's Table II setting: graspdreamer on DexGraspNet objects, one
+// trial per (object, task) of the sample's annotations, with both
+// dexterous hands; each plan reaches the simulation.
+TEST(GraspDreamerTrialTest, RunsOnTheDexGraspNetSampleTasksWithBothDexterousHands) {
+  GD_REQUIRE_SHARED_DATA();
+  const fs::path suite_file = fs::path(GD_SOURCE_DIR) / "benchmarks/dexgraspnet_tasks.yaml";
+  const Suite suite = gd::harness::LoadSuite(suite_file);
+  const std::vector<gd::harness::TrialSpec> trials = gd::harness::ExpandTrials(suite);
+  EXPECT_EQ(trials.size(), 3u * 2 * 2 * 2 * 3);  // objects × tasks × hands × methods × seeds
+  for (const gd::harness::TrialSpec& t : trials) {
+    if (suite.methods[t.method].name != "graspdreamer" || t.seed_index != 0 ||
+        t.object != "core-mug-8570d9a8d24cb0acbebd3c0c0c70fb03" || t.task != "drink")
+      continue;
+    EXPECT_DOUBLE_EQ(t.scale, 0.1);
+    const gd::results::TrialRecord r = gd::harness::RunOneTrial(suite, t);
+    ASSERT_NE(r.status, gd::results::TrialStatus::kError) << r.reason;
+    EXPECT_TRUE(r.outcome == "held" || r.outcome == "moved" || r.outcome == "dropped")
+        << suite.hands[t.hand].name << ": " << r.outcome << ": " << r.reason;
+    EXPECT_TRUE(Stage(r, "registration")["ran"]);
+    EXPECT_GT(Stage(r, "object")["values"]["part_pieces"].get<double>(), 0);
+  }
+}
+
 TEST(GraspDreamerTrialTest, AFailingProviderIsTheTrialsStatusWithItsStderr) {
   gd::testing::ScratchDir dir("gd-provider-demos");
   const fs::path providers = fs::path(GD_SOURCE_DIR) / "tests/harness/providers";
