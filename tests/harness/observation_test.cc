@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "assets/error.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
 #include "render/depth_noise.h"
+#include "retarget/hand_kinematics.h"
 #include "retarget/pipeline.h"
 #include "retarget/registration.h"
 
@@ -186,6 +188,63 @@ TEST(PipelineInputTest, GroundTruthReachesOnlyTheOracleVariants) {
   gd::retarget::PipelineOptions oracle_options;
   oracle_options.object_geometry = "mesh";
   EXPECT_THROW(gd::retarget::RunGraspDreamer(oracle_options, hand, input, nullptr), gd::InputError);
+}
+
+// Contact refinement on the observed (single-view) pieces against the same
+// on the full mesh, from the same demonstration, part labels from the oracle
+// in both: where the refined fingertips land apart. Measured: 5.3 mm on
+// average, 6.2 mm at most (Allegro, the mug's handle, the default view), not
+// the 3 mm hoped for: each 4 × 4-pixel cell (7.5 mm at 0.6 m) puts its front
+// face at its nearest depth, so sloped surfaces stand a few millimetres
+// proud, and the fingers settle against that. 2 × 2 cells reach 3.9 mm on
+// average but 8.6 mm at most, with four times the pieces. The bound below
+// is what it reaches, with room; a wrong camera pose or a cloud in the wrong
+// frame puts the tips centimetres apart.
+TEST(PipelineInputTest, CloudBasedRefinementLandsNearTheMeshBasedOne) {
+  const gd::assets::HandModel hand = gd::assets::LoadHand("allegro");
+  const gd::assets::Observation seen = MugObservation();
+  const SyntheticDemo demo = DemoFrom(seen, "clean");
+  gd::retarget::PipelineInput input;
+  input.bundle = &demo.bundle;
+  input.observation = &seen;
+  for (const auto& image : demo.images) {
+    input.depth.push_back(Depth(image));
+    input.object_mask.push_back(ObjectMask(image));
+    gd::retarget::MaskImage hand_mask{image.width, image.height, {}};
+    for (int label : image.label)
+      hand_mask.in.push_back(label == gd::benchmarks::synthetic::kSyntheticHandLabel);
+    input.hand_mask.push_back(hand_mask);
+  }
+  input.task = Mug().tasks.front().task;
+  input.part = Mug().tasks.front().part;
+  input.object_category = Mug().category;
+  const gd::retarget::PipelineOracle truth{Mug().pieces, Mug().piece_labels};
+  auto tips = [&](const std::string& geometry) {
+    gd::retarget::PipelineOptions options;
+    options.object_geometry = geometry;
+    options.part_source = "oracle";
+    const gd::retarget::PlanStep grasp =
+        gd::retarget::RunGraspDreamer(options, hand, input, &truth).grasp;
+    gd::retarget::HandKinematics kinematics(hand);
+    kinematics.SetJoints(grasp.q);
+    std::vector<Eigen::Vector3d> out;
+    for (size_t f = 0; f < hand.fingertips.size(); ++f)
+      out.push_back(grasp.X_WR * kinematics.Position(kinematics.Fingertip(static_cast<int>(f))));
+    return out;
+  };
+  const std::vector<Eigen::Vector3d> cloud = tips("observation"), mesh = tips("mesh");
+  double worst = 0, mean = 0;
+  for (size_t f = 0; f < cloud.size(); ++f) {
+    const double d = (cloud[f] - mesh[f]).norm();
+    worst = std::max(worst, d);
+    mean += d / cloud.size();
+  }
+  RecordProperty("mean_tip_distance_mm", std::to_string(1e3 * mean));
+  RecordProperty("worst_tip_distance_mm", std::to_string(1e3 * worst));
+  std::cout << "cloud vs mesh refinement: fingertips " << 1e3 * mean << " mm apart on average, "
+            << 1e3 * worst << " mm at most\n";
+  EXPECT_LT(mean, 7e-3);
+  EXPECT_LT(worst, 10e-3);
 }
 
 }  // namespace
