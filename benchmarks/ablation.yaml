@@ -21,16 +21,22 @@ methods:
   - {name: graspdreamer, demos: "synthetic:clean", pipeline: {part_source: oracle}}
   - {name: graspdreamer, demos: "synthetic:scale-drift"}
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {hand_opt: false}}
-  - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {taxonomy: false}}
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {contact: false}}
   - {name: graspdreamer, demos: "synthetic:depth-affine"}
   - {name: graspdreamer, demos: "synthetic:depth-affine", pipeline: {hand_opt: false}}
-  - {name: graspdreamer, demos: "synthetic:depth-affine", pipeline: {taxonomy: false}}
   - {name: graspdreamer, demos: "synthetic:depth-affine", pipeline: {contact: false}}
   - {name: graspdreamer, demos: "synthetic:generator-drift"}
   - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {hand_opt: false}}
-  - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {taxonomy: false}}
   - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {contact: false}}
   - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {object_geometry: mesh}}
   - {name: graspdreamer, demos: "synthetic:generator-drift", pipeline: {part_source: oracle}}
+  - {name: graspdreamer, demos: "synthetic:video-depth"}
+  - {name: graspdreamer, demos: "synthetic:video-depth", pipeline: {hand_opt: false}}
+  - {name: graspdreamer, demos: "synthetic:video-depth", pipeline: {contact: false}}
+  - {name: graspdreamer, demos: "synthetic:hand-estimator"}
+  - {name: graspdreamer, demos: "synthetic:hand-estimator", pipeline: {hand_opt: false}}
+  - {name: graspdreamer, demos: "synthetic:hand-estimator", pipeline: {contact: false}}
+  - {name: graspdreamer, demos: "synthetic:segmentation"}
+  - {name: graspdreamer, demos: "synthetic:segmentation", pipeline: {hand_opt: false}}
+  - {name: graspdreamer, demos: "synthetic:segmentation", pipeline: {contact: false}}
 protocol: dexgraspnet

@@ -82,6 +82,9 @@ fs::path Resolve(const fs::path& base, const std::string& p) {
 }
 
 // `where`: the key path of the node, for messages ("protocol", "benchmarks.1.protocol").
+metrics::SuccessProtocol ParseProtocolFields(const YAML::Node& node, const std::string& source,
+                                             const std::string& where);
+
 metrics::SuccessProtocol ParseProtocol(const YAML::Node& node, const std::string& source,
                                        const std::string& where) {
   if (!node) return metrics::SuccessProtocolPreset("dexgraspnet");
@@ -90,6 +93,17 @@ metrics::SuccessProtocol ParseProtocol(const YAML::Node& node, const std::string
   } catch (const InputError& e) {
     FailAtKey(source, node, where, e.what());
   }
+  const metrics::SuccessProtocol protocol = ParseProtocolFields(node, source, where);
+  if (const auto problem = metrics::ProtocolProblem(protocol)) {
+    const YAML::Node at = node[problem->first] ? node[problem->first] : node;
+    FailAtKey(source, at, where + "." + problem->first, problem->second);
+  }
+  return protocol;
+}
+
+// The mapping's fields over its preset's.
+metrics::SuccessProtocol ParseProtocolFields(const YAML::Node& node, const std::string& source,
+                                             const std::string& where) {
   if (!node.IsMap()) FailAtKey(source, node, where, "expected a preset name or a mapping");
   metrics::SuccessProtocol protocol;
   try {

@@ -287,6 +287,44 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
   throw InputError(fmt::format("unknown success protocol '{}' (known: {})", name, known));
 }
 
+std::optional<std::pair<std::string, std::string>> ProtocolProblem(const SuccessProtocol& p) {
+  auto one_of = [](const std::string& value, std::initializer_list<const char*> names) {
+    for (const char* name : names)
+      if (value == name) return true;
+    return false;
+  };
+  auto expected = [](const std::string& field, const char* what, const std::string& found) {
+    return std::make_pair(field, fmt::format("expected {}, found '{}'", what, found));
+  };
+  for (size_t begin = 0; begin <= p.success_rule.size();) {
+    const size_t end = std::min(p.success_rule.find('+', begin), p.success_rule.size());
+    if (!one_of(p.success_rule.substr(begin, end - begin), {"contact", "pose", "fingers"}))
+      return expected("success_rule", "terms contact, pose or fingers joined by '+'",
+                      p.success_rule);
+    begin = end + 1;
+  }
+  if (!one_of(p.test_motion, {"pull", "lift-shake"}))
+    return expected("test_motion", "pull or lift-shake", p.test_motion);
+  if (!one_of(p.motion_frame, {"hand", "world"}))
+    return expected("motion_frame", "hand or world", p.motion_frame);
+  if (!one_of(p.start_check, {"grasp", "pregrasp"}))
+    return expected("start_check", "grasp or pregrasp", p.start_check);
+  if (!one_of(p.integrator, {"Euler", "RK4", "implicit"}))
+    return expected("integrator", "Euler, RK4 or implicit", p.integrator);
+  if (!(p.timestep > 0))
+    return std::make_pair("timestep", fmt::format("expected > 0 s, found {}", p.timestep));
+  std::optional<std::pair<std::string, std::string>> negative;
+  SuccessProtocol fields = p;  // ForEachField lends its fields mutably
+  fields.ForEachField([&](const char* name, const auto& value) {
+    using T = std::decay_t<decltype(value)>;
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
+      if (!negative && !(value >= 0))
+        negative = std::make_pair(std::string(name), fmt::format("expected >= 0, found {}", value));
+    }
+  });
+  return negative;
+}
+
 assets::SceneOptions SceneOptionsFor(const SuccessProtocol& protocol,
                                      const assets::HandControl& control) {
   if (protocol.integrator != "Euler" && protocol.integrator != "RK4" &&

@@ -196,6 +196,12 @@ struct SuccessProtocol {
 SuccessProtocol SuccessProtocolPreset(const std::string& name);
 std::vector<std::string> SuccessProtocolNames();
 
+// The first setting a run could only fail on in its trials, as (field,
+// what is wrong), or nullopt: the enumerations (success_rule, test_motion,
+// motion_frame, start_check, integrator) and the ranges (a positive time
+// step, durations and bounds not negative). Suites check it when read.
+std::optional<std::pair<std::string, std::string>> ProtocolProblem(const SuccessProtocol& protocol);
+
 // The scene settings the protocol needs (time step, solver, object contact).
 assets::SceneOptions SceneOptionsFor(const SuccessProtocol& protocol,
                                      const assets::HandControl& control);

@@ -17,6 +17,38 @@ namespace {
 const Eigen::Vector3d kSkin{0.87, 0.68, 0.56};
 const Eigen::Vector3d kPartColours[] = {{0.35, 0.55, 0.85}, {0.9, 0.55, 0.2}, {0.4, 0.75, 0.4}};
 
+// The demonstrator's own hand surface, not the optimiser's capsules (which
+// share the grasp synthesis' radii): each bone an elliptic tube with
+// ellipsoidal ends, 1.12 × the capsule radius across (radial-ulnar) and 0.9 ×
+// through (dorsal-palmar), as fingers are wider than thick; the metacarpals
+// 1.45 × across and 1.25 × through, so they merge into a palm slab.
+assets::TriangleMesh HandSurface(const Capsule& capsule, const Eigen::Vector3d& dorsal_O) {
+  const bool metacarpal = (capsule.bone - 1) % 4 == 0;
+  const double half_width = capsule.radius * (metacarpal ? 1.45 : 1.12);
+  const double half_thickness = capsule.radius * (metacarpal ? 1.25 : 0.9);
+  Eigen::Vector3d axis = capsule.p_end - capsule.p_start;
+  const double length = axis.norm();
+  axis = length > 1e-9 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d dorsal = dorsal_O - dorsal_O.dot(axis) * axis;
+  if (dorsal.norm() < 1e-6) dorsal = axis.unitOrthogonal();
+  dorsal.normalize();
+  const Eigen::Vector3d side = dorsal.cross(axis);
+  // A unit capsule along z from 0 to 1, its caps reaching z = -1 and 2, mapped
+  // onto the tube: caps of depth min(half_width, half_thickness).
+  assets::TriangleMesh mesh =
+      assets::CapsuleMesh(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitZ(), 1.0, 12);
+  const double cap = std::min(half_width, half_thickness);
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    const Eigen::Vector3d u = mesh.vertices.col(v);
+    const double along = u.z() < 0   ? u.z() * cap
+                         : u.z() > 1 ? length + (u.z() - 1) * cap
+                                     : u.z() * length;
+    mesh.vertices.col(v) = capsule.p_start + u.x() * half_width * side +
+                           u.y() * half_thickness * dorsal + along * axis;
+  }
+  return mesh;
+}
+
 render::RaycastImage RenderFrame(const MiniObject& object, const SyntheticHand& hand,
                                  const TrajectoryFrame& frame,
                                  const assets::CameraIntrinsics& camera,
@@ -32,9 +64,10 @@ render::RaycastImage RenderFrame(const MiniObject& object, const SyntheticHand& 
     surface.label = 1 + index;
     surfaces.push_back(std::move(surface));
   }
+  const Eigen::Vector3d dorsal_O = frame.X_OW.linear().col(2);
   for (const Capsule& capsule : hand.Pose(frame.X_OW, frame.q).capsules) {
     render::RaycastSurface surface;
-    surface.mesh_W = assets::CapsuleMesh(capsule.p_start, capsule.p_end, capsule.radius, 12);
+    surface.mesh_W = HandSurface(capsule, dorsal_O);
     surface.rgb = kSkin;
     surface.label = kSyntheticHandLabel;
     surfaces.push_back(std::move(surface));
@@ -42,11 +75,46 @@ render::RaycastImage RenderFrame(const MiniObject& object, const SyntheticHand& 
   return render::RaycastScene(std::move(surfaces)).Render(camera, X_OC);
 }
 
+// A segmenter's errors on the label image: the hand's and the object's
+// regions grown or shrunk by `grow` px (negative: shrunk; the pixels lost
+// become background), then `holes` discs of radius 3 px punched into them.
+void CorruptSegmentation(render::RaycastImage& image, int grow, int holes, PortableRandom& draws) {
+  const int w = image.width, h = image.height;
+  for (int round = 0; round < std::abs(grow); ++round) {
+    const std::vector<int> before = image.label;
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const int here = before[static_cast<size_t>(v) * w + u];
+        const int du[] = {1, -1, 0, 0}, dv[] = {0, 0, 1, -1};
+        for (int k = 0; k < 4; ++k) {
+          const int uu = u + du[k], vv = v + dv[k];
+          if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+          const int there = before[static_cast<size_t>(vv) * w + uu];
+          if (there == here) continue;
+          if (grow > 0 && there >= 1) image.label[static_cast<size_t>(v) * w + u] = there;
+          if (grow < 0 && here >= 1) image.label[static_cast<size_t>(v) * w + u] = -1;
+        }
+      }
+    }
+  }
+  std::vector<size_t> labelled;
+  for (size_t i = 0; i < image.label.size(); ++i)
+    if (image.label[i] >= 1) labelled.push_back(i);
+  for (int k = 0; k < holes && !labelled.empty(); ++k) {
+    const size_t centre = labelled[draws.Index(labelled.size())];
+    const int cu = static_cast<int>(centre % w), cv = static_cast<int>(centre / w);
+    for (int v = std::max(0, cv - 3); v <= std::min(h - 1, cv + 3); ++v)
+      for (int u = std::max(0, cu - 3); u <= std::min(w - 1, cu + 3); ++u)
+        if ((u - cu) * (u - cu) + (v - cv) * (v - cv) <= 9)
+          image.label[static_cast<size_t>(v) * w + u] = -1;
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> CorruptionProfileNames() {
-  return {"clean",        "scale-drift",   "noisy",          "depth-affine",
-          "single-frame", "hallucinating", "generator-drift"};
+  return {"clean",         "scale-drift",     "noisy",       "depth-affine",   "single-frame",
+          "hallucinating", "generator-drift", "video-depth", "hand-estimator", "segmentation"};
 }
 
 SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
@@ -182,6 +250,44 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
     }
     for (render::RaycastImage& image : demo.images)
       for (float& d : image.depth) d = static_cast<float>(s * d);
+  } else if (corruption.name == "video-depth") {
+    // A relative depth model: one affine map per video, then a little of it
+    // again per frame (temporal flicker).
+    truth.depth_scale = 1 + 0.3 * strength * (2 * draws.Uniform() - 1);
+    truth.depth_shift = 0.05 * strength * (2 * draws.Uniform() - 1);
+    for (render::RaycastImage& image : demo.images) {
+      const double a = truth.depth_scale * (1 + 0.02 * strength * draws.Normal());
+      const double b = truth.depth_shift + 0.005 * strength * draws.Normal();
+      for (float& d : image.depth)
+        if (d > 0) d = static_cast<float>(std::max(0.0, a * d + b));
+    }
+  } else if (corruption.name == "hand-estimator") {
+    // A monocular hand estimator: right in the image, wrong in depth. One
+    // scale per video about the camera centre (the hand's size and distance
+    // trade off), then per frame the hand slides along its rays by N(0, (1
+    // cm · strength)²) and each keypoint moves N(0, (2 px · strength)²) in
+    // the image.
+    const double video_scale = 1 + 0.15 * strength * (2 * draws.Uniform() - 1);
+    for (int t = 0; t < bundle.frame_count; ++t) {
+      assets::DemoFrame& frame = bundle.frames[t];
+      const double z = frame.keypoints_C[0].z();
+      const double s = video_scale * (z > 0 ? (z + 0.01 * strength * draws.Normal()) / z : 1.0);
+      truth.hand_scale[t] = s;
+      for (Eigen::Vector3d& p : frame.keypoints_C) {
+        p *= s;
+        const double px = 2 * strength * p.z() / options.focal;
+        p.x() += px * draws.Normal();
+        p.y() += px * draws.Normal();
+      }
+      frame.X_CW.translation() = frame.keypoints_C[0];
+    }
+  } else if (corruption.name == "segmentation") {
+    // A video segmenter's masks: per frame grown or shrunk by up to 2 px ·
+    // strength, with 3 · strength holes.
+    for (render::RaycastImage& image : demo.images) {
+      const int grow = static_cast<int>(std::lround(2 * strength * (2 * draws.Uniform() - 1)));
+      CorruptSegmentation(image, grow, static_cast<int>(std::lround(3 * strength)), draws);
+    }
   } else if (corruption.name == "single-frame") {
     const int g = bundle.grasp_frame;
     bundle.frames = {bundle.frames[g]};

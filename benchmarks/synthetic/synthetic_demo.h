@@ -35,6 +35,20 @@ namespace gd::benchmarks::synthetic {
 //    direction and 3° · strength about a random axis through the object's
 //    centre, then scaled by 1 ± 0.03 · strength about the camera centre
 //    (the image keeps its pixels, depth and 3-D positions scale).
+//  - "video-depth": a relative video depth model: depth d becomes a · d + b
+//    per video, a = 1 ± 0.3 · strength, b = ±5 cm · strength (uniform),
+//    and per frame a · (1 + N(0, (0.02 · strength)²)), b + N(0, (5 mm ·
+//    strength)²): temporal flicker.
+//  - "hand-estimator": a monocular hand estimator, right in the image and
+//    wrong in depth: the hand scaled about the camera centre by 1 ± 0.15 ·
+//    strength per video, slid along its rays by N(0, (1 cm · strength)²)
+//    per frame, each keypoint moved N(0, (2 px · strength)²) in the image.
+//  - "segmentation": per frame the hand and object masks grown or shrunk by
+//    up to 2 px · strength (uniform, rounded), with round(3 · strength)
+//    holes of radius 3 px (the label image is changed; depth is kept).
+// The sizes are chosen, not fitted to a named tool's published errors.
+// The rendered hand is the demonstrator's own surface (elliptic tubes and a
+// palm slab), not the capsules the hand optimiser fits.
 // Draws come from the demo's seed, so a (profile, strength, seed) is one demo.
 struct CorruptionProfile {
   std::string name = "clean";

@@ -128,7 +128,9 @@ TEST(GraspDreamerTrialTest, EveryStageRunsOnAScaleDriftDemonstration) {
   EXPECT_TRUE(hand_opt["ran"]);
   EXPECT_GT(hand_opt["values"]["mean_scale"].get<double>(), 0.5);
   EXPECT_LT(hand_opt["values"]["mean_scale"].get<double>(), 0.67);
-  EXPECT_LT(hand_opt["values"]["icp_rms_after_mm"].get<double>(), 2.0);
+  // The rendered hand is the demonstrator's own surface, not the capsules
+  // the optimiser fits: a residual of a few millimetres remains.
+  EXPECT_LT(hand_opt["values"]["icp_rms_after_mm"].get<double>(), 3.0);
   EXPECT_TRUE(Stage(record, "registration")["ran"]);
   EXPECT_EQ(nlohmann::json::parse(record.details_json)["grasp_type"], "LargeDiameter");
   const nlohmann::json contact = Stage(record, "contact");

@@ -53,6 +53,27 @@ gd::retarget::MaskImage ObjectMask(const gd::render::RaycastImage& image) {
   return mask;
 }
 
+// What the pipeline sees of the mug's first task: the demonstration's
+// images (its labels as masks) and the observation.
+gd::retarget::PipelineInput MugInput(const SyntheticDemo& demo,
+                                     const gd::assets::Observation& seen) {
+  gd::retarget::PipelineInput input;
+  input.bundle = &demo.bundle;
+  input.observation = &seen;
+  for (const auto& image : demo.images) {
+    input.depth.push_back(Depth(image));
+    input.object_mask.push_back(ObjectMask(image));
+    gd::retarget::MaskImage hand_mask{image.width, image.height, {}};
+    for (int label : image.label)
+      hand_mask.in.push_back(label == gd::benchmarks::synthetic::kSyntheticHandLabel);
+    input.hand_mask.push_back(hand_mask);
+  }
+  input.task = Mug().tasks.front().task;
+  input.part = Mug().tasks.front().part;
+  input.object_category = Mug().category;
+  return input;
+}
+
 TEST(ObservationTest, TheViewSeesTheObjectOnItsTableAndTheMaskIsTheObjects) {
   const double table = Mug().pieces.front().Bounds().min().z();
   const gd::assets::Observation seen = gd::harness::RenderObservation({}, Mug().pieces, table, 1);
@@ -139,20 +160,7 @@ TEST(PipelineInputTest, GroundTruthReachesOnlyTheOracleVariants) {
   const gd::assets::HandModel hand = gd::assets::LoadHand("allegro");
   const gd::assets::Observation seen = MugObservation();
   const SyntheticDemo demo = DemoFrom(seen, "clean");
-  gd::retarget::PipelineInput input;
-  input.bundle = &demo.bundle;
-  input.observation = &seen;
-  for (const auto& image : demo.images) {
-    input.depth.push_back(Depth(image));
-    input.object_mask.push_back(ObjectMask(image));
-    gd::retarget::MaskImage hand_mask{image.width, image.height, {}};
-    for (int label : image.label)
-      hand_mask.in.push_back(label == gd::benchmarks::synthetic::kSyntheticHandLabel);
-    input.hand_mask.push_back(hand_mask);
-  }
-  input.task = Mug().tasks.front().task;
-  input.part = Mug().tasks.front().part;
-  input.object_category = Mug().category;
+  gd::retarget::PipelineInput input = MugInput(demo, seen);
   const gd::retarget::PipelineOracle truth{Mug().pieces, Mug().piece_labels};
 
   // The changed world: labels swapped between parts, the back half of every
@@ -204,20 +212,7 @@ TEST(PipelineInputTest, CloudBasedRefinementLandsNearTheMeshBasedOne) {
   const gd::assets::HandModel hand = gd::assets::LoadHand("allegro");
   const gd::assets::Observation seen = MugObservation();
   const SyntheticDemo demo = DemoFrom(seen, "clean");
-  gd::retarget::PipelineInput input;
-  input.bundle = &demo.bundle;
-  input.observation = &seen;
-  for (const auto& image : demo.images) {
-    input.depth.push_back(Depth(image));
-    input.object_mask.push_back(ObjectMask(image));
-    gd::retarget::MaskImage hand_mask{image.width, image.height, {}};
-    for (int label : image.label)
-      hand_mask.in.push_back(label == gd::benchmarks::synthetic::kSyntheticHandLabel);
-    input.hand_mask.push_back(hand_mask);
-  }
-  input.task = Mug().tasks.front().task;
-  input.part = Mug().tasks.front().part;
-  input.object_category = Mug().category;
+  gd::retarget::PipelineInput input = MugInput(demo, seen);
   const gd::retarget::PipelineOracle truth{Mug().pieces, Mug().piece_labels};
   auto tips = [&](const std::string& geometry) {
     gd::retarget::PipelineOptions options;

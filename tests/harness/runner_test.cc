@@ -247,4 +247,34 @@ TEST(SuiteTest, UnknownKeysAndBadOverridesNameTheKey) {
             gd::harness::ConfigHash(ParseSuite(ok, "s.yaml", ".")));
 }
 
+// A protocol setting a trial could only fail on is refused when the suite is
+// read, naming the key (exit 2 from the command line), not in every trial.
+TEST(SuiteTest, ProtocolSettingsThatCannotRunAreRefusedAtRead) {
+  const std::string ok =
+      "suite: x\nbenchmarks: [{name: mini}]\nhands: [shadow]\nmethods: [heuristic-palm-facing]\n";
+  const std::pair<const char*, const char*> cases[] = {
+      {"protocol.test_motion=shake",
+       "key 'protocol.test_motion': expected pull or lift-shake, found 'shake'"},
+      {"protocol.success_rule=contact+grip",
+       "key 'protocol.success_rule': expected terms contact, pose"},
+      {"protocol.motion_frame=object", "key 'protocol.motion_frame': expected hand or world"},
+      {"protocol.start_check=never", "key 'protocol.start_check': expected grasp or pregrasp"},
+      {"protocol.integrator=implicitfast",
+       "key 'protocol.integrator': expected Euler, RK4 or implicit"},
+      {"protocol.timestep=0", "key 'protocol.timestep': expected > 0 s"},
+      {"protocol.test_time=-1", "key 'protocol.test_time': expected >= 0"},
+  };
+  for (const auto& [override_text, message] : cases) {
+    try {
+      ParseSuite(ok, "s.yaml", ".", {override_text});
+      ADD_FAILURE() << override_text << " was accepted";
+    } catch (const gd::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
+  }
+  // Every preset passes its own check.
+  for (const std::string& name : gd::metrics::SuccessProtocolNames())
+    EXPECT_FALSE(gd::metrics::ProtocolProblem(gd::metrics::SuccessProtocolPreset(name))) << name;
+}
+
 }  // namespace

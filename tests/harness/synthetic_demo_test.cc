@@ -13,6 +13,8 @@
 #include "benchmarks/synthetic/synthetic_hand.h"
 #include "harness/provider.h"
 #include "metrics/object_distance.h"
+#include "render/raycast.h"
+#include "retarget/human_hand.h"
 #include "tests/support/test_support.h"
 
 namespace {
@@ -184,7 +186,72 @@ TEST(SyntheticDemoTest, CorruptionProfilesDoWhatTheySay) {
   EXPECT_LT(*std::max_element(on_body.begin(), on_body.end()), 0.005);
   EXPECT_GT(*std::min_element(on_handle.begin(), on_handle.end()), 0.005);
 
+  // video-depth: an affine per video and a different one per frame.
+  const syn::SyntheticDemo video = with("video-depth", 1.0);
+  std::vector<double> ratios;
+  for (int t : {1, 6}) {
+    for (size_t i = 0; i < clean.images[t].depth.size(); ++i) {
+      if (clean.images[t].depth[i] > 0 && clean.images[t].label[i] >= 1) {
+        ratios.push_back(video.images[t].depth[i] / clean.images[t].depth[i]);
+        break;
+      }
+    }
+  }
+  ASSERT_EQ(ratios.size(), 2u);
+  EXPECT_GT(std::abs(ratios[0] - ratios[1]), 1e-4);  // flicker
+  // hand-estimator: right in the image (within a few px), wrong in depth.
+  const syn::SyntheticDemo estimator = with("hand-estimator", 1.0);
+  double worst_px = 0, worst_depth = 0;
+  for (int t = 0; t < 8; ++t) {
+    for (int k = 0; k < 21; ++k) {
+      const Eigen::Vector3d a = clean.bundle.frames[t].keypoints_C[k];
+      const Eigen::Vector3d b = estimator.bundle.frames[t].keypoints_C[k];
+      worst_px =
+          std::max(worst_px, options.focal * (b.head<2>() / b.z() - a.head<2>() / a.z()).norm());
+      worst_depth = std::max(worst_depth, std::abs(b.z() - a.z()));
+    }
+  }
+  EXPECT_LT(worst_px, 12.0);  // 2 px σ per axis, 336 draws
+  EXPECT_GT(worst_depth, 0.005);
+  // segmentation: the masks move at their edges and get holes; depth stays.
+  const syn::SyntheticDemo segmented = with("segmentation", 1.0);
+  int changed = 0;
+  for (size_t i = 0; i < clean.images[5].label.size(); ++i)
+    changed += (clean.images[5].label[i] >= 1) != (segmented.images[5].label[i] >= 1);
+  EXPECT_GT(changed, 0);
+  EXPECT_EQ(segmented.images[5].depth, clean.images[5].depth);
+
   EXPECT_THROW(with("blurry", 1.0), gd::InputError);
+}
+
+// The rendered hand is the demonstrator's own surface: wider than the
+// capsules across the fingers, thinner through them, so the optimiser's
+// capsule skin cannot fit it exactly.
+TEST(SyntheticDemoTest, TheRenderedHandIsNotTheOptimisersCapsules) {
+  const auto& mug = Object("mini-mug");
+  const syn::SyntheticDemo demo =
+      syn::MakeSyntheticDemo(mug, Task(mug, "drink"), SmallDemo(8, 5, 160));
+  const gd::assets::DemoFrame& frame = demo.bundle.frames[5];
+  std::vector<gd::render::RaycastSurface> capsules;
+  const gd::retarget::KeypointSkin skin = gd::retarget::MakeKeypointSkin(frame.keypoints_C);
+  capsules.push_back({gd::retarget::SkinMesh(skin), {1, 1, 1}, 1});
+  const gd::render::RaycastImage fitted =
+      gd::render::RaycastScene(std::move(capsules))
+          .Render(demo.bundle.camera, Eigen::Isometry3d::Identity());
+  int differ = 0, both = 0;
+  double sum = 0;
+  for (size_t i = 0; i < fitted.depth.size(); ++i) {
+    const bool rendered = demo.images[5].label[i] == syn::kSyntheticHandLabel;
+    const bool skin_pixel = fitted.label[i] == 1;
+    differ += rendered != skin_pixel;
+    if (rendered && skin_pixel) {
+      ++both;
+      sum += std::abs(demo.images[5].depth[i] - fitted.depth[i]);
+    }
+  }
+  ASSERT_GT(both, 100);
+  EXPECT_GT(differ, both / 20);   // the silhouettes differ
+  EXPECT_GT(sum / both, 0.5e-3);  // and so does the depth where both are
 }
 
 // The paper's closed loop with a provider command shipped with the tests (a
