@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -34,5 +35,18 @@ struct Observation {
   // The masked depth back-projected, in C (m); every `stride`-th pixel in x and y.
   std::vector<Eigen::Vector3d> ObjectCloud_C(int stride = 1) const;
 };
+
+// A real capture in place of the rendered view, one folder per object:
+//
+//   observation.json  {"schema": 1, "width": W, "height": H, "fx": .., "fy": ..,
+//                      "cx": .., "cy": .., "X_WC": [16 numbers, row-major],
+//                      "perception": "<what drew mask.png>"}
+//   depth.png         16-bit, millimetres, 0 = no depth
+//   mask.png          8-bit, nonzero on the object
+//   rgb.png           optional, 8-bit colour
+//
+// Throws gd::InputError naming the file and key (or the image and what its
+// size or type should be).
+Observation ReadObservationCapture(const std::filesystem::path& dir);
 
 }  // namespace gd::assets

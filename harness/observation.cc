@@ -15,12 +15,13 @@ using assets::FailAtKey;
 using assets::YamlAs;
 
 ObservationOptions ParseObservationOptions(const YAML::Node& node, const std::string& source,
-                                           const std::string& where) {
+                                           const std::string& where,
+                                           const std::filesystem::path& base_dir) {
   ObservationOptions options;
   if (!node.IsMap()) FailAtKey(source, node, where, "expected a mapping");
   assets::CheckYamlKeys(node,
                         {"width", "height", "focal", "distance", "azimuth_deg", "elevation_deg",
-                         "noise", "perception"},
+                         "noise", "perception", "capture"},
                         source, where);
   auto key = [&](const std::string& name) { return where + "." + name; };
   auto number = [&](const YAML::Node& n, const std::string& name, double& value, bool positive) {
@@ -73,6 +74,11 @@ ObservationOptions ParseObservationOptions(const YAML::Node& node, const std::st
       FailAtKey(source, noise, where_noise, e.what());
     }
   }
+  if (node["capture"]) {
+    const std::filesystem::path path(
+        YamlAs<std::string>(node["capture"], source, key("capture"), "a folder"));
+    options.capture = path.is_absolute() ? path : (base_dir / path).lexically_normal();
+  }
   if (node["perception"]) {
     options.perception =
         YamlAs<std::string>(node["perception"], source, key("perception"), "oracle");
@@ -97,7 +103,9 @@ void EmitObservationOptions(YAML::Emitter& out, const ObservationOptions& o) {
       << YAML::Key << "disparity_step" << YAML::Value << o.noise.disparity_step << YAML::Key
       << "edge_jump" << YAML::Value << o.noise.edge_jump << YAML::Key << "edge_dropout"
       << YAML::Value << o.noise.edge_dropout << YAML::EndMap << YAML::Key << "perception"
-      << YAML::Value << o.perception << YAML::EndMap;
+      << YAML::Value << o.perception;
+  if (!o.capture.empty()) out << YAML::Key << "capture" << YAML::Value << o.capture.string();
+  out << YAML::EndMap;
 }
 
 Eigen::Isometry3d ObservationCamera_WC(const ObservationOptions& options,

@@ -5,6 +5,7 @@
 // depth noise, the mask drawn by the named perception.
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,10 +33,15 @@ struct ObservationOptions {
   // Who draws the object mask: "oracle" (the renderer's labels; the only one
   // so far: tables name it).
   std::string perception = "oracle";
+  // A folder of real captures, <capture>/<object code>/ (assets/observation.h),
+  // used instead of rendering; empty: render.
+  std::filesystem::path capture;
 };
 
+// Relative `capture` folders are relative to `base_dir` (the suite file's).
 ObservationOptions ParseObservationOptions(const YAML::Node& node, const std::string& source,
-                                           const std::string& where);
+                                           const std::string& where,
+                                           const std::filesystem::path& base_dir);
 void EmitObservationOptions(YAML::Emitter& out, const ObservationOptions& options);
 
 // The camera's pose for an object whose pieces (W) are `pieces_W`.

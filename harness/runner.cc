@@ -123,6 +123,8 @@ class RunContext {
     const std::string key = fmt::format("observation|{}|{}|{:.17g}|{}", trial.benchmark,
                                         object.code, trial.scale, trial.seed_index);
     return cache_.Get<assets::Observation>(key, [&] {
+      if (!suite_.observation.capture.empty())
+        return assets::ReadObservationCapture(suite_.observation.capture / object.code);
       const uint64_t seed = std::stoull(StableHash(key), nullptr, 16) >> 8;
       return RenderObservation(suite_.observation, ScaledPieces(trial, object), support_z, seed);
     });

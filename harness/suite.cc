@@ -320,7 +320,8 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
   suite.protocol = ParseProtocol(root["protocol"], source, "protocol");
   if (root["render"]) suite.render = ParseRenderSpec(root["render"], source, "render");
   if (root["observation"])
-    suite.observation = ParseObservationOptions(root["observation"], source, "observation");
+    suite.observation =
+        ParseObservationOptions(root["observation"], source, "observation", base_dir);
   for (size_t i = 0; i < suite.benchmarks.size(); ++i) {
     for (const std::string& name : suite.benchmarks[i].hands) {
       if (std::none_of(suite.hands.begin(), suite.hands.end(),

@@ -7,17 +7,21 @@
 
 #include <cmath>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "assets/error.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
 #include "render/depth_noise.h"
+#include "render/raycast.h"
 #include "retarget/hand_kinematics.h"
 #include "retarget/pipeline.h"
 #include "retarget/registration.h"
+#include "tests/support/test_support.h"
 
 namespace {
 
+namespace fs = std::filesystem;
 using gd::benchmarks::MiniObject;
 using gd::benchmarks::synthetic::SyntheticDemo;
 
@@ -123,6 +127,55 @@ TEST(ObservationTest, StructuredLightNoiseQuantisesPerturbsAndDropsEdges) {
   gd::render::DepthNoiseOptions bad;
   bad.model = "kinect";
   EXPECT_THROW(gd::render::ApplyDepthNoise(bad, clean.camera, clean.depth, 0), gd::InputError);
+}
+
+// A real capture folder stands in for the rendered view: what it holds is
+// what the method sees, and a broken one is refused naming file and key.
+TEST(ObservationTest, ACaptureFolderIsReadInPlaceOfTheRender) {
+  gd::testing::ScratchDir dir("capture");
+  const gd::assets::Observation seen = MugObservation();
+  const fs::path folder = dir.path() / "mini-mug";
+  gd::render::RaycastImage image;
+  image.width = seen.camera.width;
+  image.height = seen.camera.height;
+  image.depth = seen.depth;
+  image.rgb = seen.rgb;
+  image.label.assign(seen.object_mask.begin(), seen.object_mask.end());
+  gd::render::WriteDepthPng(folder / "depth.png", image);
+  gd::render::WriteMaskPng(folder / "mask.png", image, {1});
+  gd::render::WriteRgbPng(folder / "rgb.png", image);
+  std::vector<double> X;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) X.push_back(seen.X_WC.matrix()(r, c));
+  nlohmann::json doc = {{"schema", 1},
+                        {"width", seen.camera.width},
+                        {"height", seen.camera.height},
+                        {"fx", seen.camera.fx},
+                        {"fy", seen.camera.fy},
+                        {"cx", seen.camera.cx},
+                        {"cy", seen.camera.cy},
+                        {"X_WC", X},
+                        {"perception", "sam2"}};
+  gd::testing::WriteFile(folder / "observation.json", doc.dump());
+  const gd::assets::Observation read = gd::assets::ReadObservationCapture(folder);
+  EXPECT_TRUE(read.X_WC.isApprox(seen.X_WC, 1e-12));
+  EXPECT_EQ(read.object_mask, seen.object_mask);
+  EXPECT_EQ(read.rgb, seen.rgb);
+  EXPECT_EQ(read.perception, "sam2");
+  double worst = 0;
+  for (size_t i = 0; i < seen.depth.size(); ++i)
+    worst = std::max(worst, std::abs(double(read.depth[i]) - seen.depth[i]));
+  EXPECT_LE(worst, 0.5e-3 + 1e-6);  // millimetre PNG rounding
+  doc["X_WC"] = std::vector<double>(16, 1.0);
+  gd::testing::WriteFile(folder / "observation.json", doc.dump());
+  try {
+    gd::assets::ReadObservationCapture(folder);
+    FAIL();
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("observation.json: key 'X_WC': expected a rigid"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // Known answer: the generator moved the video's object 5 mm and 3° and
