@@ -116,6 +116,24 @@ class JsonFields {
   std::string prefix_;
 };
 
+// "" when `value` is one of object_poses' forms, else what was expected.
+std::string ObjectPosesProblem(const std::string& value) {
+  if (value == "none" || value == "truth") return "";
+  if (value.rfind("estimate:", 0) == 0 && value.size() > 9) return "";
+  return fmt::format("expected \"none\", \"truth\" or \"estimate:<tool>\", found \"{}\"", value);
+}
+
+// X_CO is there exactly when demo.json says whose poses they are.
+void CheckObjectPoses(const std::filesystem::path& dir, const DemoBundle& bundle) {
+  const bool has_poses = !bundle.frames.empty() && bundle.frames.front().X_CO.has_value();
+  if (has_poses == (bundle.object_poses != "none")) return;
+  throw InputError(fmt::format(
+      "{}: key 'object_poses': {}", (dir / kJsonName).string(),
+      has_poses ? "frames.npz holds X_CO: say whose poses they are (\"truth\" or "
+                  "\"estimate:<tool>\"), found \"none\""
+                : fmt::format("\"{}\" but frames.npz holds no X_CO", bundle.object_poses)));
+}
+
 void ReadJson(const std::filesystem::path& file, DemoBundle& bundle) {
   nlohmann::json j;
   try {
@@ -130,7 +148,7 @@ void ReadJson(const std::filesystem::path& file, DemoBundle& bundle) {
     top.Fail("schema", "expected 1, found " + schema.dump());
   top.RejectUnknown({"schema", "instruction", "task", "object", "part", "generator", "prompt",
                      "hand_side", "camera", "frame_count", "grasp_frame", "depth_units", "has_rgb",
-                     "has_depth", "has_hand_mask", "has_object_mask", "notes"});
+                     "has_depth", "has_hand_mask", "has_object_mask", "object_poses", "notes"});
   bundle.schema = 1;
   bundle.instruction = top.String("instruction");
   bundle.task = top.String("task");
@@ -159,6 +177,11 @@ void ReadJson(const std::filesystem::path& file, DemoBundle& bundle) {
   bundle.has_depth = top.Bool("has_depth");
   bundle.has_hand_mask = top.Bool("has_hand_mask");
   bundle.has_object_mask = top.Bool("has_object_mask");
+  if (j.contains("object_poses")) {
+    bundle.object_poses = top.String("object_poses");
+    if (const std::string why = ObjectPosesProblem(bundle.object_poses); !why.empty())
+      top.Fail("object_poses", why);
+  }
   bundle.notes = top.String("notes");
 }
 
@@ -187,6 +210,7 @@ void WriteJson(const std::filesystem::path& file, const DemoBundle& bundle) {
   j["has_depth"] = bundle.has_depth;
   j["has_hand_mask"] = bundle.has_hand_mask;
   j["has_object_mask"] = bundle.has_object_mask;
+  j["object_poses"] = bundle.object_poses;
   j["notes"] = bundle.notes;
   std::ofstream out(file, std::ios::binary);
   out << j.dump(2) << "\n";
@@ -619,6 +643,9 @@ void WriteDemoBundle(const std::filesystem::path& dir, const DemoBundle& bundle)
                                  (dir / kFramesName).string(), bundle.frame_count,
                                  bundle.frames.size()));
   }
+  if (const std::string why = ObjectPosesProblem(bundle.object_poses); !why.empty())
+    throw InputError(fmt::format("{}: key 'object_poses': {}", (dir / kJsonName).string(), why));
+  CheckObjectPoses(dir, bundle);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw InputError(fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
@@ -630,6 +657,7 @@ DemoBundle ReadDemoBundle(const std::filesystem::path& dir) {
   DemoBundle bundle;
   ReadJson(dir / kJsonName, bundle);
   ReadFrames(dir / kFramesName, bundle);
+  CheckObjectPoses(dir, bundle);
   return bundle;
 }
 

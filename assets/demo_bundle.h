@@ -69,6 +69,12 @@ struct DemoBundle {
   // affine-invariant output) for depth.npz; PNG depth is always millimetres.
   std::string depth_units = "metres";
   bool has_rgb = false, has_depth = false, has_hand_mask = false, has_object_mask = false;
+  // Whose object poses X_CO are: "none" (the bundle has none), "truth" (the
+  // synthetic generator's own: diagnostics, never read by a method) or
+  // "estimate:<tool>" (a pose estimator run on the video, e.g.
+  // "estimate:foundationpose"; a method variant that uses them says so).
+  // Optional in demo.json (absent: "none"); must agree with frames.npz.
+  std::string object_poses = "none";
   std::string notes;              // free text: corruption profile, importer, ...
   std::vector<DemoFrame> frames;  // frame_count entries
   // Images are files beside demo.json (DemoImagePath), written by whoever

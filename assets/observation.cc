@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -23,7 +26,35 @@ std::vector<Eigen::Vector3d> Observation::ObjectCloud_C(int stride) const {
   return cloud;
 }
 
-Observation ReadObservationCapture(const std::filesystem::path& dir) {
+std::vector<const Observation*> Observation::Views() const {
+  std::vector<const Observation*> views = {this};
+  for (const Observation& view : other_views) views.push_back(&view);
+  return views;
+}
+
+namespace {
+
+cv::Mat ReadPngOfSize(const std::filesystem::path& path, int flags, int type, int w, int h,
+                      bool required) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    if (!required) return cv::Mat();
+    throw InputError(fmt::format("{}: missing", path.string()));
+  }
+  const cv::Mat image = cv::imread(path.string(), flags);
+  if (image.empty() || image.cols != w || image.rows != h || image.type() != type) {
+    throw InputError(fmt::format(
+        "{}: expected a {}×{} {} PNG, found {}", path.string(), w, h,
+        type == CV_16UC1  ? "16-bit grey"
+        : type == CV_8UC1 ? "8-bit grey"
+                          : "colour",
+        image.empty() ? "no readable image"
+                      : fmt::format("{}×{} of type {}", image.cols, image.rows, image.type())));
+  }
+  return image;
+}
+
+Observation ReadOneView(const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "observation.json";
   nlohmann::json j;
   try {
@@ -66,23 +97,7 @@ Observation ReadObservationCapture(const std::filesystem::path& dir) {
   out.source = "capture:" + dir.string();
   const int w = out.camera.width, h = out.camera.height;
   auto read = [&](const char* name, int flags, int type, bool required) {
-    const std::filesystem::path path = dir / name;
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) {
-      if (!required) return cv::Mat();
-      throw InputError(fmt::format("{}: missing", path.string()));
-    }
-    const cv::Mat image = cv::imread(path.string(), flags);
-    if (image.empty() || image.cols != w || image.rows != h || image.type() != type) {
-      throw InputError(fmt::format(
-          "{}: expected a {}×{} {} PNG, found {}", path.string(), w, h,
-          type == CV_16UC1  ? "16-bit grey"
-          : type == CV_8UC1 ? "8-bit grey"
-                            : "colour",
-          image.empty() ? "no readable image"
-                        : fmt::format("{}×{} of type {}", image.cols, image.rows, image.type())));
-    }
-    return image;
+    return ReadPngOfSize(dir / name, flags, type, w, h, required);
   };
   const cv::Mat depth = read("depth.png", cv::IMREAD_UNCHANGED, CV_16UC1, true);
   const cv::Mat mask = read("mask.png", cv::IMREAD_GRAYSCALE, CV_8UC1, true);
@@ -103,6 +118,81 @@ Observation ReadObservationCapture(const std::filesystem::path& dir) {
         for (int k = 0; k < 3; ++k)  // OpenCV's BGR to RGB
           out.rgb[3 * (static_cast<size_t>(v) * w + u) + k] = rgb.at<cv::Vec3b>(v, u)[2 - k];
   }
+  return out;
+}
+
+void WriteOneView(const std::filesystem::path& dir, const Observation& o) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw InputError(fmt::format("{}: cannot create: {}", dir.string(), ec.message()));
+  const int w = o.camera.width, h = o.camera.height;
+  nlohmann::ordered_json j = {{"schema", 1},       {"width", w},        {"height", h},
+                              {"fx", o.camera.fx}, {"fy", o.camera.fy}, {"cx", o.camera.cx},
+                              {"cy", o.camera.cy}};
+  nlohmann::json X = nlohmann::json::array();
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) X.push_back(o.X_WC.matrix()(r, c));
+  j["X_WC"] = X;
+  j["perception"] = o.perception;
+  {
+    std::ofstream file(dir / "observation.json");
+    file << j.dump(2) << "\n";
+    if (!file)
+      throw InputError(fmt::format("{}: cannot write", (dir / "observation.json").string()));
+  }
+  cv::Mat depth(h, w, CV_16UC1), mask(h, w, CV_8UC1);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const double mm = std::round(o.DepthAt(u, v) * 1e3);
+      depth.at<uint16_t>(v, u) = static_cast<uint16_t>(std::clamp(mm, 0.0, 65535.0));
+      mask.at<uint8_t>(v, u) = o.MaskAt(u, v) ? 255 : 0;
+    }
+  }
+  auto write = [&](const char* name, const cv::Mat& image) {
+    const std::filesystem::path path = dir / name;
+    if (!cv::imwrite(path.string(), image))
+      throw InputError(fmt::format("{}: cannot write", path.string()));
+  };
+  write("depth.png", depth);
+  write("mask.png", mask);
+  if (!o.rgb.empty()) {
+    cv::Mat rgb(h, w, CV_8UC3);
+    for (int v = 0; v < h; ++v)
+      for (int u = 0; u < w; ++u)
+        for (int k = 0; k < 3; ++k)
+          rgb.at<cv::Vec3b>(v, u)[2 - k] = o.rgb[3 * (static_cast<size_t>(v) * w + u) + k];
+    write("rgb.png", rgb);
+  }
+}
+
+}  // namespace
+
+Observation ReadObservationCapture(const std::filesystem::path& dir) {
+  Observation out = ReadOneView(dir);
+  const std::filesystem::path views = dir / "views";
+  std::error_code ec;
+  if (std::filesystem::is_directory(views, ec)) {
+    std::vector<std::filesystem::path> names;
+    for (const auto& entry : std::filesystem::directory_iterator(views))
+      if (entry.is_directory()) names.push_back(entry.path());
+    std::sort(names.begin(), names.end());
+    for (const std::filesystem::path& view : names) out.other_views.push_back(ReadOneView(view));
+  }
+  return out;
+}
+
+void WriteObservationCapture(const std::filesystem::path& dir, const Observation& observation) {
+  WriteOneView(dir, observation);
+  for (size_t i = 0; i < observation.other_views.size(); ++i)
+    WriteOneView(dir / "views" / fmt::format("{:02d}", i + 1), observation.other_views[i]);
+}
+
+std::vector<uint8_t> ReadMaskPng(const std::filesystem::path& path, int width, int height) {
+  const cv::Mat mask = ReadPngOfSize(path, cv::IMREAD_UNCHANGED, CV_8UC1, width, height, true);
+  std::vector<uint8_t> out(static_cast<size_t>(width) * height);
+  for (int v = 0; v < height; ++v)
+    for (int u = 0; u < width; ++u)
+      out[static_cast<size_t>(v) * width + u] = mask.at<uint8_t>(v, u) != 0;
   return out;
 }
 

@@ -143,13 +143,14 @@ VerifiedResult GenerateDemo(const DemoGenerationSpec& spec, const DemoGeneration
     return generated;
   };
   auto generate = [&](int attempt) {
-    ProviderResult generated = RunProvider(spec.generator,
-                                           {{"object", request.object},
-                                            {"task", request.task},
-                                            {"part", request.part},
-                                            {"instruction", request.instruction},
-                                            {"attempt", attempt}},
-                                           generation);
+    nlohmann::json generator_request = {{"object", request.object},
+                                        {"task", request.task},
+                                        {"part", request.part},
+                                        {"instruction", request.instruction},
+                                        {"attempt", attempt}};
+    if (!request.observation.empty())
+      generator_request["observation"] = request.observation.string();
+    ProviderResult generated = RunProvider(spec.generator, generator_request, generation);
     return spec.hands && generated.ok() ? import(std::move(generated)) : generated;
   };
   auto verify = [&](const ProviderResult& generated) {

@@ -20,8 +20,12 @@ namespace gd::harness {
 //   key_frames: 4
 //
 // The generator's request: {"object", "task", "part", "instruction",
-// "attempt"}; its output must pass CheckDemoBundle (else it is invalid and
-// retried). The verifier's request: {"bundle": path, "key_frames": [frame
+// "attempt", "observation"}: "observation" is a capture folder
+// (assets/observation.h: rgb.png, depth.png, mask.png, observation.json) of
+// what the robot's camera sees, the image the video is conditioned on, so
+// frame 0 of the video should show that view (the pipeline registers the
+// demonstration to it); its output must pass CheckDemoBundle (else it is
+// invalid and retried). The verifier's request: {"bundle": path, "key_frames": [frame
 // indices, uniform over the bundle], "task", "part", "instruction"}.
 //
 // With `hands` (a hand estimator) the steps are the neural models' own: the
@@ -47,6 +51,7 @@ DemoGenerationSpec ReadDemoGenerationSpec(const std::filesystem::path& path);
 
 struct DemoGenerationRequest {
   std::string object, task, part, instruction;
+  std::filesystem::path observation;  // StoreObservation's folder; empty: none
 };
 
 // Runs the loop with providers cached under `cache_dir`; never throws for

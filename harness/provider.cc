@@ -287,6 +287,17 @@ const char* ToString(VerificationOutcome outcome) {
   return "?";
 }
 
+void EmitProviderSpec(YAML::Emitter& out, const ProviderSpec& spec) {
+  out << YAML::BeginMap << YAML::Key << "command" << YAML::Value;
+  if (spec.shell)
+    out << spec.command.front();
+  else
+    out << YAML::Flow << spec.command;
+  out << YAML::Key << "timeout_s" << YAML::Value << spec.timeout_s << YAML::Key << "retries"
+      << YAML::Value << spec.retries << YAML::Key << "cache" << YAML::Value << spec.cache
+      << YAML::EndMap;
+}
+
 ProviderSpec ParseProviderSpec(const YAML::Node& node, const std::string& source,
                                const std::string& key) {
   if (!node) throw InputError(fmt::format("{}: key '{}': expected a provider", source, key));

@@ -47,6 +47,8 @@ struct ProviderSpec {
 // retries < 0.
 ProviderSpec ParseProviderSpec(const YAML::Node& node, const std::string& source,
                                const std::string& key);
+// The spec as a mapping ParseProviderSpec reads back (env left out: it may hold secrets).
+void EmitProviderSpec(YAML::Emitter& out, const ProviderSpec& spec);
 
 struct ProviderRunOptions {
   // Runs live in <cache_dir>/<hash>/: request.json, stdout.txt, stderr.txt,

@@ -123,10 +123,17 @@ class RunContext {
     const std::string key = fmt::format("observation|{}|{}|{:.17g}|{}", trial.benchmark,
                                         object.code, trial.scale, trial.seed_index);
     return cache_.Get<assets::Observation>(key, [&] {
-      if (!suite_.observation.capture.empty())
-        return assets::ReadObservationCapture(suite_.observation.capture / object.code);
-      const uint64_t seed = std::stoull(StableHash(key), nullptr, 16) >> 8;
-      return RenderObservation(suite_.observation, ScaledPieces(trial, object), support_z, seed);
+      const ObservationOptions& options = suite_.observation;
+      assets::Observation observation;
+      if (!options.capture.empty()) {
+        observation = assets::ReadObservationCapture(options.capture / object.code);
+      } else {
+        const uint64_t seed = std::stoull(StableHash(key), nullptr, 16) >> 8;
+        observation = RenderObservation(options, ScaledPieces(trial, object), support_z, seed);
+      }
+      if (options.segmenter)
+        SegmentObservation(*options.segmenter, object.category, provider_cache_, observation);
+      return observation;
     });
   }
 
@@ -209,6 +216,11 @@ results::TrialRecord Evaluate(RunContext& run, const TrialSpec& trial, DataPool&
     }
   } catch (const InputError& e) {
     fail("invalid_input", e.what());
+  } catch (const ProviderFailure& e) {  // the observation's segmenter: the trial failed
+    record.status = results::TrialStatus::kFailed;
+    record.outcome = "provider_failed";
+    record.reason = e.what();
+    record.metrics["success"] = 0;
   } catch (const assets::MujocoError& e) {
     fail("mujoco_error", e.what());
   } catch (const std::exception& e) {

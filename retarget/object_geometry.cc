@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "assets/error.h"
+
 namespace gd::retarget {
 
 using Eigen::Vector3d;
@@ -108,57 +110,71 @@ std::vector<ConvexObject::Crossing> ConvexObject::Cross(const Vector3d& p,
   return out;
 }
 
-std::vector<assets::TriangleMesh> ObservedPieces_W(const ObservedGeometryOptions& options,
-                                                   const assets::Observation& observation) {
-  const assets::CameraIntrinsics& k = observation.camera;
-  std::vector<assets::TriangleMesh> pieces;
+ObservedPieces ObservePieces(const ObservedGeometryOptions& options,
+                             const assets::Observation& observation,
+                             const std::vector<std::vector<uint8_t>>& part_masks) {
+  const std::vector<const assets::Observation*> views = observation.Views();
+  if (!part_masks.empty() && part_masks.size() != views.size())
+    throw InputError(fmt::format("part masks: expected one per view ({}), found {}", views.size(),
+                                 part_masks.size()));
+  ObservedPieces out;
   const int n = std::max(1, options.cell_px);
-  for (int v0 = 0; v0 < k.height; v0 += n) {
-    for (int u0 = 0; u0 < k.width; u0 += n) {
-      const int u1 = std::min(u0 + n, k.width), v1 = std::min(v0 + n, k.height);
-      double near = std::numeric_limits<double>::infinity(), far = 0;
-      int count = 0;
-      for (int v = v0; v < v1; ++v)
-        for (int u = u0; u < u1; ++u) {
-          const double z = observation.DepthAt(u, v);
-          if (z <= 0 || !observation.MaskAt(u, v)) continue;
-          near = std::min(near, z);
-          far = std::max(far, z);
-          ++count;
+  for (size_t view_index = 0; view_index < views.size(); ++view_index) {
+    const assets::Observation& view = *views[view_index];
+    const assets::CameraIntrinsics& k = view.camera;
+    const std::vector<uint8_t>* part_mask = part_masks.empty() ? nullptr : &part_masks[view_index];
+    if (part_mask && part_mask->size() != static_cast<size_t>(k.width) * k.height)
+      throw InputError(fmt::format("part mask of view {}: expected {}×{} pixels, found {}",
+                                   view_index, k.width, k.height, part_mask->size()));
+    for (int v0 = 0; v0 < k.height; v0 += n) {
+      for (int u0 = 0; u0 < k.width; u0 += n) {
+        const int u1 = std::min(u0 + n, k.width), v1 = std::min(v0 + n, k.height);
+        double near = std::numeric_limits<double>::infinity(), far = 0;
+        int count = 0, on_part = 0;
+        for (int v = v0; v < v1; ++v)
+          for (int u = u0; u < u1; ++u) {
+            const double z = view.DepthAt(u, v);
+            if (z <= 0 || !view.MaskAt(u, v)) continue;
+            near = std::min(near, z);
+            far = std::max(far, z);
+            ++count;
+            if (part_mask && (*part_mask)[static_cast<size_t>(v) * k.width + u]) ++on_part;
+          }
+        if (count < options.min_pixels) continue;
+        far = std::min(far, near + options.max_span) + options.thickness;
+        // The cell's corners: pixel (u, v) covers [u − ½, u + ½] (BackProject's centres).
+        const double cu[] = {u0 - 0.5, u1 - 0.5, u1 - 0.5, u0 - 0.5};
+        const double cv[] = {v0 - 0.5, v0 - 0.5, v1 - 0.5, v1 - 0.5};
+        assets::TriangleMesh piece;
+        piece.name = fmt::format("observed_{}_{}_{}", view_index, u0 / n, v0 / n);
+        piece.vertices.resize(3, 8);
+        for (int c = 0; c < 4; ++c) {
+          for (int layer = 0; layer < 2; ++layer) {
+            const double z = layer == 0 ? near : far;
+            const Vector3d p_C((cu[c] - k.cx) / k.fx * z, (cv[c] - k.cy) / k.fy * z, z);
+            piece.vertices.col(4 * layer + c) = view.X_WC * p_C;
+          }
         }
-      if (count < options.min_pixels) continue;
-      far = std::min(far, near + options.max_span) + options.thickness;
-      // The cell's corners: pixel (u, v) covers [u − ½, u + ½] (BackProject's centres).
-      const double cu[] = {u0 - 0.5, u1 - 0.5, u1 - 0.5, u0 - 0.5};
-      const double cv[] = {v0 - 0.5, v0 - 0.5, v1 - 0.5, v1 - 0.5};
-      assets::TriangleMesh piece;
-      piece.name = fmt::format("observed_{}_{}", u0 / n, v0 / n);
-      piece.vertices.resize(3, 8);
-      for (int c = 0; c < 4; ++c) {
-        for (int layer = 0; layer < 2; ++layer) {
-          const double z = layer == 0 ? near : far;
-          const Vector3d p_C((cu[c] - k.cx) / k.fx * z, (cv[c] - k.cy) / k.fy * z, z);
-          piece.vertices.col(4 * layer + c) = observation.X_WC * p_C;
+        // Front, back and four sides, wound outward (checked against the centre).
+        const int quads[6][4] = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1},
+                                 {1, 5, 6, 2}, {2, 6, 7, 3}, {3, 7, 4, 0}};
+        const Vector3d centre = piece.vertices.rowwise().mean();
+        piece.faces.resize(3, 12);
+        for (int q = 0; q < 6; ++q) {
+          for (int t = 0; t < 2; ++t) {
+            Eigen::Vector3i f(quads[q][0], quads[q][1 + t], quads[q][2 + t]);
+            const Vector3d a = piece.vertices.col(f[0]), b = piece.vertices.col(f[1]),
+                           c = piece.vertices.col(f[2]);
+            if ((b - a).cross(c - a).dot((a + b + c) / 3 - centre) < 0) std::swap(f[1], f[2]);
+            piece.faces.col(2 * q + t) = f;
+          }
         }
+        out.pieces_W.push_back(std::move(piece));
+        out.on_part_mask.push_back(2 * on_part > count);
       }
-      // Front, back and four sides, wound outward (checked against the centre).
-      const int quads[6][4] = {{0, 1, 2, 3}, {4, 7, 6, 5}, {0, 4, 5, 1},
-                               {1, 5, 6, 2}, {2, 6, 7, 3}, {3, 7, 4, 0}};
-      const Vector3d centre = piece.vertices.rowwise().mean();
-      piece.faces.resize(3, 12);
-      for (int q = 0; q < 6; ++q) {
-        for (int t = 0; t < 2; ++t) {
-          Eigen::Vector3i f(quads[q][0], quads[q][1 + t], quads[q][2 + t]);
-          const Vector3d a = piece.vertices.col(f[0]), b = piece.vertices.col(f[1]),
-                         c = piece.vertices.col(f[2]);
-          if ((b - a).cross(c - a).dot((a + b + c) / 3 - centre) < 0) std::swap(f[1], f[2]);
-          piece.faces.col(2 * q + t) = f;
-        }
-      }
-      pieces.push_back(std::move(piece));
     }
   }
-  return pieces;
+  return out;
 }
 
 std::vector<std::string> LabelByTouch(const std::vector<assets::TriangleMesh>& pieces,

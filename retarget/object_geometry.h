@@ -42,12 +42,12 @@ class ConvexObject {
   std::vector<std::string> labels_;
 };
 
-// What a single view tells of the object's shape: per cell of cell_px ×
-// cell_px pixels of the mask, the frustum of the cell's rays from its
-// nearest depth to `thickness` behind its farthest (at most max_span beyond
-// the nearest: a cell across a depth edge keeps its front). The pieces (W,
-// via X_WC) cover the visible surface and a shell behind it; what the camera
-// cannot see is left empty, so a finger wrapped behind the object meets no
+// What the views tell of the object's shape: per view and cell of cell_px ×
+// cell_px pixels of its mask, the frustum of the cell's rays from its nearest
+// depth to `thickness` behind its farthest (at most max_span beyond the
+// nearest: a cell across a depth edge keeps its front). The pieces (W, via
+// each view's X_WC) cover the visible surface and a shell behind it; what no
+// camera sees is left empty, so a finger wrapped behind the object meets no
 // phantom volume there.
 struct ObservedGeometryOptions {
   int cell_px = 4;
@@ -55,8 +55,17 @@ struct ObservedGeometryOptions {
   double thickness = 0.01;  // m
   double max_span = 0.02;   // m
 };
-std::vector<assets::TriangleMesh> ObservedPieces_W(const ObservedGeometryOptions& options,
-                                                   const assets::Observation& observation);
+struct ObservedPieces {
+  std::vector<assets::TriangleMesh> pieces_W;
+  // Per piece: most of the cell's object pixels are on its view's part mask.
+  std::vector<bool> on_part_mask;
+};
+// `part_masks`: per view (Observation::Views order), nonzero on the part, of
+// the view's size; empty: on_part_mask all false. Throws gd::InputError when
+// their number or sizes do not fit the views.
+ObservedPieces ObservePieces(const ObservedGeometryOptions& options,
+                             const assets::Observation& observation,
+                             const std::vector<std::vector<uint8_t>>& part_masks = {});
 
 // Labels `pieces` by touch: `part` for those within `distance` (m) of one of
 // `points` (a demonstrated hand's contacts), "" for the others.

@@ -308,13 +308,21 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
           fmt::format("{} is an oracle variant, and this trial gave no ground truth", what));
   };
   std::vector<assets::TriangleMesh> pieces_W;
+  std::vector<bool> on_part_mask;
+  if (options.part_source == "provider" && input.part_masks.empty())
+    throw InputError("part_source=provider: the part segmenter gave no masks");
   if (options.object_geometry == "mesh") {
     need_oracle("object_geometry=mesh");
+    if (options.part_source == "provider")
+      throw InputError(
+          "part_source=provider labels observed pieces: use object_geometry=observation");
     pieces_W = oracle->pieces_W;
   } else if (options.object_geometry == "observation") {
     if (input.observation == nullptr)
       throw InputError("object_geometry=observation: no observation");
-    pieces_W = ObservedPieces_W(options.observed, *input.observation);
+    ObservedPieces observed = ObservePieces(options.observed, *input.observation, input.part_masks);
+    pieces_W = std::move(observed.pieces_W);
+    on_part_mask = std::move(observed.on_part_mask);
   } else {
     throw InputError(fmt::format("object_geometry: expected observation or mesh, found '{}'",
                                  options.object_geometry));
@@ -346,9 +354,11 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
     std::vector<Vector3d> tips;
     for (int d = 0; d < kNumHumanDigits; ++d) tips.push_back(k[4 * d + 4]);
     labels = LabelByTouch(pieces_W, tips, input.part, options.contact_distance);
+  } else if (options.part_source == "provider") {
+    for (bool on : on_part_mask) labels.push_back(on ? input.part : "");
   } else {
-    throw InputError(
-        fmt::format("part_source: expected demo or oracle, found '{}'", options.part_source));
+    throw InputError(fmt::format("part_source: expected demo, provider or oracle, found '{}'",
+                                 options.part_source));
   }
   const ConvexObject object(pieces_W, labels);
   knowledge.ran = true;

@@ -32,11 +32,12 @@ struct PipelineOptions {
   bool hand_opt = true;  // stage 2 (off: the estimator's keypoints as they are)
   bool taxonomy = true;  // stage 3's grasp type weights the vectors (off: all 1)
   bool contact = true;   // stage 5 (off: the retargeted grasp as it is)
-  // "observation": the observed cloud's pieces (ObservedPieces_W); "mesh":
-  // the benchmark's mesh (an oracle: PipelineOracle).
+  // "observation": the observed views' pieces (ObservePieces); "mesh": the
+  // benchmark's mesh (an oracle: PipelineOracle).
   std::string object_geometry = "observation";
   // Where the task part is: "demo" (what the demonstrated hand touches at the
-  // grasp frame), "oracle" (the benchmark's part labels).
+  // grasp frame), "provider" (PipelineInput::part_masks, a part segmenter's
+  // answer on the observation), "oracle" (the benchmark's part labels).
   std::string part_source = "demo";
   RegistrationOptions registration;
   ObservedGeometryOptions observed;
@@ -66,6 +67,9 @@ struct PipelineInput {
   const TaxonomyTable* taxonomy = nullptr;  // null: the built-in table
   // A VLM provider's decision, which replaces the table's.
   std::optional<GraspType> grasp_type;
+  // A part segmenter's answer (part_source provider): per observation view
+  // (Observation::Views order), nonzero on the task part, of the view's size.
+  std::vector<std::vector<uint8_t>> part_masks;
 };
 
 // Ground truth, for the oracle variants only (object_geometry mesh,

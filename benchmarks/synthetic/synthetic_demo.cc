@@ -190,6 +190,7 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
   bundle.object = object.code;
   bundle.part = task.part;
   bundle.generator = "synthetic";
+  bundle.object_poses = "truth";  // the generator placed the object: diagnostics only
   bundle.prompt = fmt::format("synthetic demonstration (no video model): {}", task.instruction);
   bundle.camera = {options.width, options.height,      options.focal,
                    options.focal, options.width / 2.0, options.height / 2.0};

@@ -47,20 +47,31 @@ DemoSource ParseDemoSource(const SuiteNode& entry) {
 PipelineSwitches ParsePipeline(const SuiteNode& p) {
   assets::CheckYamlKeys(p.node(),
                         {"hand_opt", "taxonomy", "contact", "object_geometry", "part_source",
-                         "taxonomy_rules", "grasp_type_provider"},
+                         "part_segmenter", "taxonomy_rules", "grasp_type_provider"},
                         p.source(), p.where());
   PipelineSwitches switches;
   if (p.Has("hand_opt")) switches.hand_opt = p.Get<bool>("hand_opt", "true or false");
   if (p.Has("taxonomy")) switches.taxonomy = p.Get<bool>("taxonomy", "true or false");
   if (p.Has("contact")) switches.contact = p.Get<bool>("contact", "true or false");
-  auto one_of = [&](const char* key, std::string& value, const char* a, const char* b) {
+  auto one_of = [&](const char* key, std::string& value, std::vector<std::string> names) {
     if (!p.Has(key)) return;
     value = p.Get<std::string>(key, "a name");
-    if (value != a && value != b)
-      p.Fail(key, fmt::format("expected {} or {}, found '{}'", a, b, value));
+    if (std::find(names.begin(), names.end(), value) == names.end())
+      p.Fail(key, fmt::format("expected one of {}, found '{}'", fmt::join(names, ", "), value));
   };
-  one_of("object_geometry", switches.object_geometry, "observation", "mesh");
-  one_of("part_source", switches.part_source, "demo", "oracle");
+  one_of("object_geometry", switches.object_geometry, {"observation", "mesh"});
+  one_of("part_source", switches.part_source, {"demo", "provider", "oracle"});
+  if (p.Has("part_segmenter")) {
+    switches.part_segmenter =
+        ParseProviderSpec(p.node()["part_segmenter"], p.source(), p.Key("part_segmenter"));
+  }
+  if ((switches.part_source == "provider") != switches.part_segmenter.has_value()) {
+    p.Fail(switches.part_segmenter ? "part_segmenter" : "part_source",
+           switches.part_segmenter ? "a part segmenter is given but part_source is not provider"
+                                   : "part_source: provider needs part_segmenter: {command: ...}");
+  }
+  if (switches.part_source == "provider" && switches.object_geometry == "mesh")
+    p.Fail("part_source", "provider labels the observed pieces: needs object_geometry observation");
   if (p.Has("taxonomy_rules")) switches.taxonomy_rules = p.Path("taxonomy_rules");
   if (p.Has("grasp_type_provider")) {
     switches.grasp_type_provider = ParseProviderSpec(p.node()["grasp_type_provider"], p.source(),
@@ -123,15 +134,15 @@ void GraspDreamerMethod::EmitConfig(YAML::Emitter& out) const {
       << pipeline_.contact << YAML::Key << "object_geometry" << YAML::Value
       << pipeline_.object_geometry << YAML::Key << "part_source" << YAML::Value
       << pipeline_.part_source;
+  auto emit_provider = [&](const char* key, const ProviderSpec& provider) {
+    out << YAML::Key << key << YAML::Value;
+    EmitProviderSpec(out, provider);
+  };
+  if (pipeline_.part_segmenter) emit_provider("part_segmenter", *pipeline_.part_segmenter);
   if (!pipeline_.taxonomy_rules.empty())
     out << YAML::Key << "taxonomy_rules" << YAML::Value << pipeline_.taxonomy_rules.string();
-  if (const auto& provider = pipeline_.grasp_type_provider) {
-    out << YAML::Key << "grasp_type_provider" << YAML::Value << YAML::BeginMap << YAML::Key
-        << "command" << YAML::Value << YAML::Flow << provider->command << YAML::Key << "shell"
-        << YAML::Value << provider->shell << YAML::Key << "timeout_s" << YAML::Value
-        << provider->timeout_s << YAML::Key << "retries" << YAML::Value << provider->retries
-        << YAML::EndMap;
-  }
+  if (pipeline_.grasp_type_provider)
+    emit_provider("grasp_type_provider", *pipeline_.grasp_type_provider);
   out << YAML::EndMap;
 }
 
@@ -177,6 +188,9 @@ MethodResult GraspDreamerMethod::Plan(const MethodInput& input, MethodServices& 
   if (pipeline_.grasp_type_provider)
     pipeline_input.grasp_type =
         AskGraspTypeProvider(*pipeline_.grasp_type_provider, *demo, provider_cache);
+  if (pipeline_.part_segmenter)
+    pipeline_input.part_masks =
+        AskPartSegmenter(*pipeline_.part_segmenter, *input.observation, *demo, provider_cache);
   // Ground truth reaches the pipeline only for the variants named after it.
   std::optional<retarget::PipelineOracle> oracle;
   if (pipeline_.object_geometry == "mesh" || pipeline_.part_source == "oracle") {

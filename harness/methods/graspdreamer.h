@@ -36,9 +36,10 @@ struct DemoSource {
 struct PipelineSwitches {
   bool hand_opt = true, taxonomy = true, contact = true;
   // retarget::PipelineOptions' fields of the same names; "mesh" and "oracle"
-  // are oracle variants, named so.
+  // are oracle variants, named so; part_source "provider" needs part_segmenter.
   std::string object_geometry = "observation", part_source = "demo";
-  std::filesystem::path taxonomy_rules;  // empty: the built-in table
+  std::optional<ProviderSpec> part_segmenter;  // AskPartSegmenter
+  std::filesystem::path taxonomy_rules;        // empty: the built-in table
   // A VLM that decides the grasp type instead of the rules: its request is
   // {"task", "object", "part", "instruction", "types": [...]}, and it writes
   // {out}/grasp_type.json {"type": "<one of types>"}.

@@ -8,6 +8,7 @@
 #include "assets/error.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
 #include "harness/demo_generation.h"
+#include "harness/observation.h"
 #include "harness/provider.h"
 #include "harness/suite.h"
 
@@ -82,7 +83,10 @@ std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
     } else {
       const DemoGenerationSpec spec = ReadDemoGenerationSpec(source.path);
       const VerifiedResult generated =
-          GenerateDemo(spec, {object.code, task.task, task.part, task.instruction}, provider_cache);
+          GenerateDemo(spec,
+                       {object.code, task.task, task.part, task.instruction,
+                        StoreObservation(observation, provider_cache)},
+                       provider_cache);
       nlohmann::ordered_json tries = nlohmann::ordered_json::array();
       for (const VerificationTry& t : generated.tries) {
         tries.push_back({{"attempt", t.attempt},
@@ -157,6 +161,23 @@ retarget::GraspType AskGraspTypeProvider(const ProviderSpec& provider, const Gra
   std::ifstream file(result.out / "grasp_type.json");
   return retarget::ParseGraspType(nlohmann::json::parse(file)["type"].get<std::string>(),
                                   (result.out / "grasp_type.json").string());
+}
+
+std::vector<std::vector<uint8_t>> AskPartSegmenter(const ProviderSpec& provider,
+                                                   const assets::Observation& observation,
+                                                   const GraspDreamerDemo& demo,
+                                                   const fs::path& provider_cache) {
+  std::vector<assets::Observation> views;
+  for (const assets::Observation* view : observation.Views()) {
+    views.push_back(*view);
+    views.back().other_views.clear();
+  }
+  return AskMaskPerView(provider, "part segmenter", views,
+                        {{"object", demo.input.object_category},
+                         {"task", demo.input.task},
+                         {"part", demo.input.part},
+                         {"instruction", demo.bundle.instruction}},
+                        "part_mask.png", provider_cache);
 }
 
 nlohmann::ordered_json StagesJson(const std::vector<retarget::StageReport>& stages) {

@@ -30,7 +30,7 @@ struct GraspDreamerDemo {
 //  - folder: <dir>/<object code>/<task>/ (with seed_index > 0:
 //    <dir>/<object>/<task>/<seed_index>/);
 //  - providers: GenerateDemo with the file's providers, cached under
-//    `provider_cache`.
+//    `provider_cache`, the generator given the observation (StoreObservation).
 // Throws gd::InputError for a missing or broken bundle, ProviderFailure when
 // generation fails or every try is rejected.
 std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
@@ -45,6 +45,17 @@ retarget::PipelineOptions PipelineOptionsOf(const PipelineSwitches& switches);
 // grasp_type_provider). Throws ProviderFailure naming what went wrong.
 retarget::GraspType AskGraspTypeProvider(const ProviderSpec& provider, const GraspDreamerDemo& demo,
                                          const std::filesystem::path& provider_cache);
+
+// The task part's masks on the observation's views from the method's part
+// segmenter (PipelineSwitches::part_segmenter), one request per view:
+// {"observation": a capture folder of the view (mask.png the perception's
+// object mask), "object": category, "task", "part", "instruction"}; it
+// writes {out}/part_mask.png, 8-bit grey of the view's size, nonzero on the
+// part. Throws ProviderFailure naming the view and what went wrong.
+std::vector<std::vector<uint8_t>> AskPartSegmenter(const ProviderSpec& provider,
+                                                   const assets::Observation& observation,
+                                                   const GraspDreamerDemo& demo,
+                                                   const std::filesystem::path& provider_cache);
 
 // The stages' reports as JSON for a trial's details.
 nlohmann::ordered_json StagesJson(const std::vector<retarget::StageReport>& stages);

@@ -52,6 +52,7 @@ DemoBundle MakeBundle(bool with_mano = true, bool with_object = true) {
   bundle.grasp_frame = 9;
   bundle.depth_units = "millimetres";
   bundle.notes = "profile: clean";
+  bundle.object_poses = with_object ? "estimate:foundationpose" : "none";
   for (int t = 0; t < kFrames; ++t) {
     DemoFrame frame;
     frame.X_CW.linear() = random_rotation();
@@ -173,6 +174,7 @@ TEST(DemoBundle, RoundTripsEveryDoubleBitForBit) {
   EXPECT_EQ(read.depth_units, "millimetres");
   EXPECT_FALSE(read.has_rgb || read.has_depth || read.has_hand_mask || read.has_object_mask);
   EXPECT_EQ(read.notes, written.notes);
+  EXPECT_EQ(read.object_poses, "estimate:foundationpose");
   ASSERT_EQ(read.frames.size(), static_cast<size_t>(kFrames));
   for (int t = 0; t < kFrames; ++t) {
     const DemoFrame& a = read.frames[t];
@@ -239,6 +241,12 @@ TEST(DemoBundle, WriteRefusesWhatTheFormatCannotHold) {
   std::string error = InputErrorOf([&] { WriteDemoBundle(dir.path(), bundle); });
   EXPECT_NE(error.find("frames.npz: X_CO: frame 0 has one and frame 4 has none"), std::string::npos)
       << error;
+  bundle = MakeBundle(true, false);
+  bundle.object_poses = "truth";
+  error = InputErrorOf([&] { WriteDemoBundle(dir.path(), bundle); });
+  EXPECT_NE(error.find("key 'object_poses': \"truth\" but frames.npz holds no X_CO"),
+            std::string::npos)
+      << error;
   bundle = MakeBundle();
   bundle.frames.pop_back();
   error = InputErrorOf([&] { WriteDemoBundle(dir.path(), bundle); });
@@ -270,6 +278,12 @@ TEST(DemoBundle, ReadNamesTheFileFieldAndFrame) {
        "demo.json: key 'hand_side': expected one of \"left\", \"right\", found \"both\""},
       {[](Path d) { ReplaceInJson(d, "\"notes\"", "\"note\""); },
        "demo.json: key 'note': unknown in schema 1"},
+      // X_CO whose source is not said: truth and estimate must not be confused.
+      {[](Path d) { ReplaceInJson(d, "\"estimate:foundationpose\"", "\"none\""); },
+       "demo.json: key 'object_poses': frames.npz holds X_CO: say whose poses they are"},
+      {[](Path d) { ReplaceInJson(d, "\"estimate:foundationpose\"", "\"estimate:\""); },
+       "demo.json: key 'object_poses': expected \"none\", \"truth\" or \"estimate:<tool>\", "
+       "found \"estimate:\""},
       {[](Path d) { ReplaceInJson(d, "\"frame_count\": 12", "\"frame_count\": 11"); },
        "frames.npz: X_CW: expected shape (T, 4, 4) with T = frame_count = 11, found (12, 4, 4)"},
       {[](Path d) {

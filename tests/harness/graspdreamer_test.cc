@@ -5,10 +5,13 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "assets/error.h"
 #include "assets/npy.h"
 #include "assets/npz.h"
+#include "assets/observation.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
 #include "harness/registry.h"
@@ -332,6 +335,86 @@ TEST(GraspDreamerTrialTest, AFailingProviderIsTheTrialsStatusWithItsStderr) {
       EXPECT_THAT(Stage(r, "hand_opt")["note"].get<std::string>(), HasSubstr("no depth"));
     }
   }
+}
+
+// The providers see what the robot's camera saw: the video generator gets
+// the trial's observation as a capture folder (the image it is conditioned
+// on), and a failing segmenter (`perception: provider`) fails the trial.
+TEST(GraspDreamerTrialTest, ProvidersAreGivenTheTrialsObservation) {
+  gd::testing::ScratchDir dir("gd-provider-observation");
+  const fs::path request = dir.path() / "generator_request.json";
+  gd::testing::WriteFile(
+      dir.path() / "gen.yaml",
+      fmt::format("generator: {{command: \"cp {{request}} '{}'; exit 3\", retries: 0, cache: "
+                  "false}}\n",
+                  request.string()));
+  const Suite suite =
+      MiniSuite("[allegro]", fmt::format("  - {{name: graspdreamer, demos: \"providers:{}\"}}",
+                                         (dir.path() / "gen.yaml").string()));
+  const gd::results::TrialRecord r =
+      gd::harness::RunOneTrial(suite, Find(suite, "mini-mug", "drink"));
+  EXPECT_EQ(r.outcome, "provider_failed");
+  const nlohmann::json sent = nlohmann::json::parse(gd::testing::ReadFile(request));
+  const gd::assets::Observation seen =
+      gd::assets::ReadObservationCapture(sent["observation"].get<std::string>());
+  int on_object = 0;
+  for (int v = 0; v < seen.camera.height; ++v)
+    for (int u = 0; u < seen.camera.width; ++u)
+      if (seen.MaskAt(u, v)) {
+        ++on_object;
+        EXPECT_NEAR(seen.DepthAt(u, v), suite.observation.view.distance, 0.15);
+      }
+  EXPECT_GT(on_object, 1000);
+  EXPECT_EQ(seen.perception, "oracle");
+
+  const Suite segmented = ParseSuite(
+      "suite: t\nbenchmarks: [{name: mini, split: mini}]\nhands: [allegro]\n"
+      "methods: [{name: graspdreamer}]\nprotocol: dexgraspnet\n"
+      "observation: {perception: provider, segmenter: {command: \"echo no model >&2; exit 1\", "
+      "retries: 0}}\n",
+      "t.yaml", dir.path());
+  const gd::results::TrialRecord failed =
+      gd::harness::RunOneTrial(segmented, Find(segmented, "mini-mug", "drink"));
+  EXPECT_EQ(failed.status, gd::results::TrialStatus::kFailed);
+  EXPECT_EQ(failed.outcome, "provider_failed");
+  EXPECT_THAT(failed.reason, HasSubstr("segmenter"));
+  EXPECT_THAT(failed.reason, HasSubstr("no model"));
+  EXPECT_THROW(ParseSuite("suite: t\nbenchmarks: [{name: mini, split: mini}]\nhands: [allegro]\n"
+                          "methods: [{name: graspdreamer}]\nobservation: {perception: provider}\n",
+                          "t.yaml", dir.path()),
+               gd::InputError);
+}
+
+// `part_source: provider`: the part segmenter's mask on the observation is
+// what the pipeline takes for the task part. A mask over the whole image
+// makes every observed piece the part; an empty one, none.
+TEST(GraspDreamerTrialTest, APartSegmenterDecidesWhereTheTaskPartIs) {
+  gd::testing::ScratchDir dir("gd-part-segmenter");
+  for (int fill : {0, 255}) {
+    ASSERT_TRUE(cv::imwrite((dir.path() / fmt::format("mask{}.png", fill)).string(),
+                            cv::Mat(240, 320, CV_8UC1, cv::Scalar(fill))));
+  }
+  const Suite suite = MiniSuite("[allegro]", fmt::format(R"(
+  - {{name: graspdreamer, variant: all, pipeline: {{part_source: provider, part_segmenter: {{command: "cp '{0}/mask255.png' {{out}}/part_mask.png"}}}}}}
+  - {{name: graspdreamer, variant: none, pipeline: {{part_source: provider, part_segmenter: {{command: "cp '{0}/mask0.png' {{out}}/part_mask.png"}}}}}})",
+                                                         dir.path().string()));
+  int ran = 0;
+  for (const gd::harness::TrialSpec& t : gd::harness::ExpandTrials(suite)) {
+    if (t.object != "mini-mug" || t.task != "drink") continue;
+    ++ran;
+    const gd::results::TrialRecord r = gd::harness::RunOneTrial(suite, t);
+    ASSERT_NE(r.status, gd::results::TrialStatus::kError) << r.reason;
+    ASSERT_FALSE(r.details_json.empty()) << r.reason;
+    const nlohmann::json object = Stage(r, "object");
+    const double pieces = object["values"]["pieces"], part = object["values"]["part_pieces"];
+    EXPECT_GT(pieces, 50);
+    EXPECT_EQ(part, r.variant == "all" ? pieces : 0) << r.variant;
+    EXPECT_THAT(object["note"].get<std::string>(), HasSubstr("part from the provider"));
+  }
+  EXPECT_EQ(ran, 2);
+  EXPECT_THROW(
+      MiniSuite("[allegro]", "  - {name: graspdreamer, pipeline: {part_source: provider}}"),
+      gd::InputError);
 }
 
 // On the mini suite's TaskGrasp tree the scans are centred on the cloud's

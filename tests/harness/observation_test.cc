@@ -3,15 +3,21 @@
 
 #include "harness/observation.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "assets/error.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
+#include "harness/provider.h"
 #include "render/depth_noise.h"
 #include "render/raycast.h"
 #include "retarget/hand_kinematics.h"
@@ -176,6 +182,178 @@ TEST(ObservationTest, ACaptureFolderIsReadInPlaceOfTheRender) {
               std::string::npos)
         << e.what();
   }
+}
+
+// Every view goes into the capture folder and comes back: the primary at
+// the top, the others under views/, each with its own camera pose.
+TEST(ObservationTest, MoreViewsRoundTripThroughACaptureFolder) {
+  gd::testing::ScratchDir dir("capture_views");
+  const gd::harness::ObservationOptions options = gd::harness::ParseObservationOptions(
+      YAML::Load("{distance: 0.5, more_views: [{azimuth_deg: 130, elevation_deg: 40}]}"), "s.yaml",
+      "observation", dir.path());
+  ASSERT_EQ(options.more_views.size(), 1u);
+  EXPECT_EQ(options.more_views[0].distance, 0.5);  // the primary's, unless given
+  try {
+    gd::harness::ParseObservationOptions(YAML::Load("{more_views: [{azimuth: 130}]}"), "s.yaml",
+                                         "observation", dir.path());
+    FAIL() << "an unknown key was accepted";
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("observation.more_views.0"), std::string::npos)
+        << e.what();
+  }
+  const gd::assets::Observation seen = MugObservation(options);
+  ASSERT_EQ(seen.Views().size(), 2u);
+  EXPECT_FALSE(seen.other_views[0].X_WC.isApprox(seen.X_WC, 1e-3));
+  gd::assets::WriteObservationCapture(dir.path() / "mug", seen);
+  const gd::assets::Observation read = gd::assets::ReadObservationCapture(dir.path() / "mug");
+  ASSERT_EQ(read.Views().size(), 2u);
+  for (size_t v = 0; v < 2; ++v) {
+    const gd::assets::Observation& a = *seen.Views()[v];
+    const gd::assets::Observation& b = *read.Views()[v];
+    EXPECT_TRUE(b.X_WC.isApprox(a.X_WC, 1e-12)) << "view " << v;
+    EXPECT_EQ(b.object_mask, a.object_mask) << "view " << v;
+    EXPECT_EQ(b.rgb, a.rgb) << "view " << v;
+    double worst = 0;
+    for (size_t i = 0; i < a.depth.size(); ++i)
+      worst = std::max(worst, std::abs(double(b.depth[i]) - a.depth[i]));
+    EXPECT_LE(worst, 0.5e-3 + 1e-6) << "view " << v;
+  }
+}
+
+// Of the mug's surface that some camera on a ring around it sees, the
+// observed pieces of the primary view cover only the near side; a second
+// view from behind adds the far side.
+TEST(ObservationTest, AViewFromBehindCoversWhatTheFirstCannotSee) {
+  std::vector<Eigen::Vector3d> surface_W;
+  for (int a = 0; a < 8; ++a) {
+    gd::harness::ObservationOptions ring;
+    ring.view = {0.6, 45.0 * a, 20};
+    const gd::assets::Observation view = MugObservation(ring);
+    for (const Eigen::Vector3d& p_C : view.ObjectCloud_C(3)) surface_W.push_back(view.X_WC * p_C);
+  }
+  ASSERT_GT(surface_W.size(), 2000u);
+  auto covered = [&](const gd::harness::ObservationOptions& options) {
+    const gd::retarget::ObservedPieces observed =
+        gd::retarget::ObservePieces({}, MugObservation(options));
+    const gd::retarget::ConvexObject object(observed.pieces_W, {});
+    int near = 0;
+    for (const Eigen::Vector3d& p : surface_W) {
+      double d = 0;
+      object.ClosestOnPart(p, "", &d);
+      near += d < 3e-3;
+    }
+    return double(near) / surface_W.size();
+  };
+  gd::harness::ObservationOptions one, two;
+  two.more_views = {{0.6, one.view.azimuth_deg + 180, 30}};
+  const double single = covered(one), both = covered(two);
+  std::cout << "surface within 3 mm of the observed pieces: " << 100 * single
+            << " % from one view, " << 100 * both << " % from two\n";
+  // Measured: 69.6 % and 98.4 %.
+  EXPECT_LT(single, 0.8);
+  EXPECT_GT(both, 0.95);
+}
+
+// `perception: provider`: the segmenter gets each view as a capture folder
+// (with an empty mask) and its mask.png becomes the view's object mask; a
+// mask of the wrong size is the provider's failure, naming the file.
+TEST(ObservationTest, ASegmenterProviderDrawsEachViewsMask) {
+  gd::testing::ScratchDir dir("segmenter");
+  gd::harness::ObservationOptions options;
+  options.more_views = {{0.6, 130, 30}};
+  const gd::assets::Observation rendered = MugObservation(options);
+  // The "segmenter's" answer, made beforehand: the oracle mask with its top
+  // half cut off, so it differs from what the renderer's labels say.
+  const int w = rendered.camera.width, h = rendered.camera.height;
+  cv::Mat prepared(h, w, CV_8UC1, cv::Scalar(0));
+  std::vector<uint8_t> expected(rendered.object_mask.size(), 0);
+  for (int v = h / 2; v < h; ++v)
+    for (int u = 0; u < w; ++u)
+      if (rendered.MaskAt(u, v)) prepared.at<uint8_t>(v, u) = 200, expected[v * w + u] = 1;
+  ASSERT_TRUE(cv::imwrite((dir.path() / "mask.png").string(), prepared));
+  gd::harness::ProviderSpec segmenter;
+  segmenter.name = "test-sam";
+  segmenter.shell = true;
+  segmenter.command = {fmt::format(
+      "cp {{request}} '{0}/request.json' && cp '{0}/mask.png' {{out}}/", dir.path().string())};
+  gd::assets::Observation seen = rendered;
+  gd::harness::SegmentObservation(segmenter, "mug", dir.path() / "cache", seen);
+  for (const gd::assets::Observation* view : seen.Views()) {
+    EXPECT_EQ(view->object_mask, expected);
+    EXPECT_EQ(view->perception, "provider:test-sam");
+  }
+  // The request of the last view: its image, with no mask to copy from.
+  const nlohmann::json request =
+      nlohmann::json::parse(gd::testing::ReadFile(dir.path() / "request.json"));
+  EXPECT_EQ(request["object"], "mug");
+  const gd::assets::Observation given =
+      gd::assets::ReadObservationCapture(request["observation"].get<std::string>());
+  EXPECT_TRUE(given.X_WC.isApprox(rendered.other_views[0].X_WC, 1e-12));
+  EXPECT_TRUE(given.other_views.empty());
+  EXPECT_EQ(std::count(given.object_mask.begin(), given.object_mask.end(), 1), 0);
+  EXPECT_EQ(given.rgb, rendered.other_views[0].rgb);
+
+  cv::Mat small(h / 2, w, CV_8UC1, cv::Scalar(255));
+  ASSERT_TRUE(cv::imwrite((dir.path() / "mask.png").string(), small));
+  segmenter.retries = 0;
+  segmenter.cache = false;
+  gd::assets::Observation again = rendered;
+  try {
+    gd::harness::SegmentObservation(segmenter, "mug", dir.path() / "cache", again);
+    FAIL() << "a wrong-sized mask was accepted";
+  } catch (const gd::harness::ProviderFailure& e) {
+    EXPECT_NE(std::string(e.what()).find("mask.png: expected a 320×240 8-bit grey PNG"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// `part_source: provider`: the observed pieces whose pixels lie on the part
+// segmenter's mask are the task part. With the true handle drawn as the
+// mask, the labelled pieces are the handle's; the body's mask labels others.
+// (The mask is the truth rendered: this checks the labelling, not a segmenter.)
+TEST(ObservationTest, APartMaskLabelsTheObservedPiecesOnIt) {
+  const gd::assets::Observation seen = MugObservation();
+  // The true parts drawn into the view, independently of the observed pieces.
+  std::vector<gd::render::RaycastSurface> surfaces;
+  for (size_t i = 0; i < Mug().pieces.size(); ++i)
+    surfaces.push_back(
+        {Mug().pieces[i], {0.5, 0.5, 0.5}, Mug().piece_labels[i] == "handle" ? 1 : 2});
+  const gd::render::RaycastImage parts =
+      gd::render::RaycastScene(std::move(surfaces)).Render(seen.camera, seen.X_WC);
+  auto mask_of = [&](int label) {
+    std::vector<uint8_t> mask(parts.label.size());
+    for (size_t i = 0; i < mask.size(); ++i) mask[i] = parts.label[i] == label;
+    return mask;
+  };
+  const gd::retarget::ConvexObject truth(Mug().pieces, Mug().piece_labels);
+  auto labelled = [&](int label, int* on_handle) {
+    const gd::retarget::ObservedPieces observed =
+        gd::retarget::ObservePieces({}, seen, {mask_of(label)});
+    int count = 0;
+    *on_handle = 0;
+    for (size_t i = 0; i < observed.pieces_W.size(); ++i) {
+      if (!observed.on_part_mask[i]) continue;
+      ++count;
+      double d_handle = 0, d_body = 0;
+      const Eigen::Vector3d centre = observed.pieces_W[i].vertices.rowwise().mean();
+      truth.ClosestOnPart(centre, "handle", &d_handle);
+      truth.ClosestOnPart(centre, "body", &d_body);
+      *on_handle += d_handle < d_body;
+    }
+    return count;
+  };
+  int handle_on_handle = 0, body_on_handle = 0;
+  const int handle = labelled(1, &handle_on_handle), body = labelled(2, &body_on_handle);
+  std::cout << "handle mask: " << handle_on_handle << " of " << handle
+            << " pieces on the handle; body mask: " << body_on_handle << " of " << body << "\n";
+  ASSERT_GT(handle, 10);
+  ASSERT_GT(body, 3 * handle);
+  // Measured: 18 of 20 and 1 of 165; the strays are cells where the handle
+  // meets the body.
+  EXPECT_GE(handle_on_handle, 0.85 * handle);
+  EXPECT_LT(body_on_handle, 0.05 * body);
+  EXPECT_THROW(gd::retarget::ObservePieces({}, seen, {mask_of(1), mask_of(1)}), gd::InputError);
 }
 
 // Known answer: the generator moved the video's object 5 mm and 3° and
