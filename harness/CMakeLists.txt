@@ -1,7 +1,7 @@
 gd_add_module(harness
   DEPS gd_assets gd_retarget gd_metrics gd_render gd_results gd_benchmarks yaml-cpp
        nlohmann_json::nlohmann_json
-  PRIVATE_DEPS fmt::fmt TBB::tbb)
+  PRIVATE_DEPS fmt::fmt TBB::tbb opencv::imgproc opencv::core)
 
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                 OUTPUT_VARIABLE GD_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)

@@ -20,11 +20,13 @@
 #include "harness/cli/survey_command.h"
 #include "harness/demo_generation.h"
 #include "harness/inspect.h"
+#include "harness/part_figure.h"
 #include "harness/registry.h"
 #include "harness/runner.h"
 #include "harness/suite.h"
 #include "harness/taskgrasp_eval.h"
 #include "harness/trial_render.h"
+#include "render/raycast.h"
 #include "results/error.h"
 #include "results/paired.h"
 #include "results/run_dir.h"
@@ -116,6 +118,30 @@ void LabelParts(const fs::path& regions_path, const fs::path& object, const std:
                              100.0 * counts[part] / std::max<size_t>(1, labels.labels.size()));
   }
   std::cerr << fmt::format("wrote {}\n", out.string());
+}
+
+// `assets render-parts`: a review figure per object, and a line each.
+void RenderParts(const fs::path& root, const fs::path& annotations, const std::string& only,
+                 const fs::path& out) {
+  const gd::assets::DexGraspNetDataset dataset(root, annotations);
+  std::vector<std::string> codes = dataset.ObjectCodes();
+  if (!only.empty()) {
+    if (std::find(codes.begin(), codes.end(), only) == codes.end())
+      throw gd::InputError(fmt::format("{}: no object '{}' under meshdata/", root.string(), only));
+    codes = {only};
+  }
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) throw gd::InputError(fmt::format("{}: cannot create: {}", out.string(), ec.message()));
+  for (const std::string& code : codes) {
+    const gd::harness::PartFigure figure = gd::harness::RenderPartFigure(dataset.LoadObject(code));
+    const fs::path file = out / (code + ".png");
+    gd::render::WriteRgbPng(file, figure.image);
+    std::vector<std::string> parts;
+    for (const auto& [part, colour] : figure.legend)
+      parts.push_back(fmt::format("{} #{:02x}{:02x}{:02x}", part, colour[0], colour[1], colour[2]));
+    std::cout << fmt::format("{}: {}\n", file.string(), fmt::join(parts, ", "));
+  }
 }
 
 // `demo check`: every problem on its own line, or one line saying what the
@@ -374,6 +400,22 @@ int main(int argc, char** argv) {
                           "Output file (default: parts.json beside the object, where the "
                           "readers look for it)");
 
+  CLI::App* render_parts = assets->add_subcommand(
+      "render-parts",
+      "Draw each object of a DexGraspNet-layout tree from three sides, its parts coloured, with "
+      "its tasks listed: to review part and task annotations");
+  std::string parts_root, parts_annotations, parts_object, parts_out;
+  render_parts->add_option("ROOT", parts_root, "DexGraspNet-layout folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  render_parts
+      ->add_option("--annotations", parts_annotations,
+                   "Folder of <code>/parts.json and tasks.json read instead of the "
+                   "ones beside the meshes")
+      ->check(CLI::ExistingDirectory);
+  render_parts->add_option("--object", parts_object, "One object code (default: every object)");
+  render_parts->add_option("--out", parts_out, "Output folder for <code>.png")->required();
+
   CLI::App* compare = app.add_subcommand(
       "compare",
       "Compare two runs of a suite trial by trial; exit 1 when B's success is significantly lower");
@@ -611,6 +653,8 @@ int main(int argc, char** argv) {
       std::cerr << fmt::format("wrote the mini suite to {}\n", mini_dir);
     } else if (label_parts->parsed()) {
       LabelParts(regions_file, label_object, label_per, label_out);
+    } else if (render_parts->parsed()) {
+      RenderParts(parts_root, parts_annotations, parts_object, parts_out);
     }
   } catch (const gd::InputError& e) {
     std::cerr << "gdbench: error: " << e.what() << "\n";
