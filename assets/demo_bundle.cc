@@ -135,12 +135,7 @@ void CheckObjectPoses(const std::filesystem::path& dir, const DemoBundle& bundle
 }
 
 void ReadJson(const std::filesystem::path& file, DemoBundle& bundle) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(file));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: malformed JSON: {}", file.string(), e.what()));
-  }
+  const nlohmann::json j = ReadJsonFile(file);
   if (!j.is_object()) throw InputError(fmt::format("{}: expected a JSON object", file.string()));
   const JsonFields top(file, j, "");
   const nlohmann::json& schema = top.Get("schema");

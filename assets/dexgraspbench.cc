@@ -142,12 +142,7 @@ Eigen::Vector3d JsonVector3(const nlohmann::json& j, const char* key, const fs::
 }
 
 MeshProcessInfo ReadMeshProcessInfo(const fs::path& file) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(file));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: not JSON: {}", file.string(), e.what()));
-  }
+  const nlohmann::json j = ReadJsonFile(file);
   if (!j.is_object()) {
     throw InputError(
         fmt::format("{}: expected a JSON object, found {}", file.string(), j.type_name()));

@@ -693,12 +693,7 @@ SidecarSpec ApplySidecar(const std::string& text, const std::string& source, Han
 }
 
 void ReadContactPoints(const fs::path& path, const mjModel* m, HandModel& hand) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: malformed JSON: {}", path.string(), e.what()));
-  }
+  const nlohmann::json j = ReadJsonFile(path);
   for (const auto& [key, value] : j.items()) {
     // DexGraspNet keys links as "<link>_child" (pytorch_kinematics' naming).
     std::string body = key;

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <sstream>
 
 #include "assets/error.h"
 
@@ -51,6 +52,75 @@ void Append(TriangleMesh& a, const TriangleMesh& b) {
   a.faces.rightCols(b.num_faces()) = b.faces.array() + nv;
 }
 
+// A PLY header's element counts against the bytes that follow it: assimp
+// allocates and loops over what the header declares, so a 75-byte file
+// claiming 10⁸ vertices would take gigabytes and minutes. Each declared
+// element needs at least its fixed-size properties in binary (a list at
+// least its count), or two characters per property in ASCII. Files that
+// are not PLY pass.
+void CheckPlyDeclaredSizes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  if (!std::getline(in, line) || line.substr(0, 3) != "ply") return;
+  bool ascii = true;
+  struct Element {
+    std::string name;
+    unsigned long long count = 0;
+    unsigned long long min_bytes = 0;  // per element
+  };
+  std::vector<Element> elements;
+  auto type_size = [](const std::string& type) -> int {
+    if (type == "char" || type == "uchar" || type == "int8" || type == "uint8") return 1;
+    if (type == "short" || type == "ushort" || type == "int16" || type == "uint16") return 2;
+    if (type == "int" || type == "uint" || type == "float" || type == "int32" || type == "uint32" ||
+        type == "float32")
+      return 4;
+    if (type == "double" || type == "float64") return 8;
+    return 1;  // unknown: assimp's to judge
+  };
+  for (int lines = 0; std::getline(in, line) && lines < 10000; ++lines) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream words(line);
+    std::string word;
+    words >> word;
+    if (word == "end_header") break;
+    if (word == "format") {
+      std::string format;
+      words >> format;
+      ascii = format == "ascii";
+    } else if (word == "element") {
+      Element element;
+      words >> element.name >> element.count;
+      elements.push_back(element);
+    } else if (word == "property" && !elements.empty()) {
+      std::string type;
+      words >> type;
+      if (type == "list") {
+        std::string count_type;
+        words >> count_type;
+        elements.back().min_bytes += ascii ? 2 : type_size(count_type);
+      } else {
+        elements.back().min_bytes += ascii ? 2 : type_size(type);
+      }
+    }
+  }
+  if (!in) return;  // no end_header: assimp reports the broken header
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) return;
+  const auto body = size - std::min<unsigned long long>(size, in.tellg());
+  long double needed = 0;
+  for (const Element& element : elements) {
+    needed += static_cast<long double>(element.count) * element.min_bytes;
+    if (needed > body) {
+      throw InputError(fmt::format(
+          "{}: the PLY header declares {} elements '{}', which need at least {:.0Lf} bytes, but "
+          "{} bytes follow the header",
+          path.string(), element.count, element.name, needed, body));
+    }
+  }
+}
+
 }  // namespace
 
 Eigen::AlignedBox3d TriangleMesh::Bounds() const {
@@ -64,6 +134,7 @@ std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(fmt::format("{}: mesh file not found", path.string()));
   }
+  CheckPlyDeclaredSizes(path);
   Assimp::Importer importer;
   // Keep faces as written (no normal or winding fix-ups), but share identical
   // vertices: the OBJ importer otherwise gives every face its own corners.

@@ -14,12 +14,7 @@ namespace gd::assets {
 ObjectTasks ReadObjectTasks(const std::filesystem::path& path,
                             const std::vector<std::string>& parts) {
   const std::string file = path.string();
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: malformed JSON: {}", file, e.what()));
-  }
+  const nlohmann::json j = ReadJsonFile(path);
   if (!j.is_object() || j.value("schema", 0) != 1)
     throw InputError(fmt::format("{}: key 'schema': expected 1", file));
   for (const auto& [key, value] : j.items()) {

@@ -56,12 +56,7 @@ cv::Mat ReadPngOfSize(const std::filesystem::path& path, int flags, int type, in
 
 Observation ReadOneView(const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "observation.json";
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(file));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: malformed JSON: {}", file.string(), e.what()));
-  }
+  const nlohmann::json j = ReadJsonFile(file);
   if (!j.is_object() || j.value("schema", 0) != 1)
     throw InputError(fmt::format("{}: key 'schema': expected 1", file.string()));
   auto number = [&](const char* key) {

@@ -19,12 +19,7 @@ bool KnownPer(const std::string& per) { return per == "piece" || per == "face" |
 
 PartLabels ReadPartLabels(const std::filesystem::path& path, const std::string& expected_per,
                           size_t expected_count) {
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: malformed JSON: {}", path.string(), e.what()));
-  }
+  const nlohmann::json j = ReadJsonFile(path);
   if (!j.is_object() || j.value("schema", 0) != 1) {
     throw InputError(fmt::format("{}: key 'schema': expected 1", path.string()));
   }

@@ -229,12 +229,7 @@ std::map<std::string, std::map<std::string, std::string>> TaskGraspDataset::Task
   const fs::path path = root_ / "task_parts.json";
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return {};
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(ReadFileBytes(path));
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("{}: not JSON: {}", path.string(), e.what()));
-  }
+  const nlohmann::json doc = ReadJsonFile(path);
   if (!doc.is_object() || doc.value("schema", 0) != 1 || !doc.contains("objects") ||
       !doc["objects"].is_object()) {
     throw InputError(fmt::format(

@@ -13,7 +13,8 @@ YAML::Node LoadYaml(const std::string& text, const std::string& source) {
 
 void FailAtKey(const std::string& source, const YAML::Node& node, const std::string& key,
                const std::string& message) {
-  const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+  // A key that is not there has no mark (yaml-cpp throws for one).
+  const int line = node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
   const std::string where = key.empty() ? "" : fmt::format("key '{}': ", key);
   throw InputError(line > 0 ? fmt::format("{}: line {}: {}{}", source, line, where, message)
                             : fmt::format("{}: {}{}", source, where, message));
@@ -29,8 +30,14 @@ void CheckYamlKeys(const YAML::Node& map, const std::set<std::string>& known,
                    const std::string& source, const std::string& where) {
   if (!map.IsMap())
     FailAtKey(source, map, where, fmt::format("expected a mapping, found '{}'", YamlText(map)));
+  std::set<std::string> seen;
   for (const auto& entry : map) {
     const std::string key = entry.first.as<std::string>();
+    // yaml-cpp keeps both entries of a repeated key and reads the first.
+    if (!seen.insert(key).second) {
+      FailAtKey(source, entry.first, where.empty() ? key : where + "." + key,
+                "given twice (a mapping's keys are unique)");
+    }
     if (!known.count(key)) {
       FailAtKey(source, entry.first, where.empty() ? key : where + "." + key,
                 fmt::format("unknown key (known: {})", fmt::join(known, ", ")));

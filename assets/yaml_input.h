@@ -28,6 +28,8 @@ std::string YamlText(const YAML::Node& node);
 template <typename T>
 T YamlAs(const YAML::Node& node, const std::string& source, const std::string& key,
          const char* expected) {
+  if (!node.IsDefined())
+    FailAtKey(source, node, key, fmt::format("missing: expected {}", expected));
   try {
     return node.as<T>();
   } catch (const YAML::Exception&) {
@@ -35,7 +37,7 @@ T YamlAs(const YAML::Node& node, const std::string& source, const std::string& k
   }
 }
 
-// `map` is a mapping whose keys are all in `known`; `where` is its key path.
+// `map` is a mapping whose keys are all in `known`, each once; `where` is its key path.
 void CheckYamlKeys(const YAML::Node& map, const std::set<std::string>& known,
                    const std::string& source, const std::string& where);
 

@@ -38,6 +38,7 @@ class SuiteNode {
   bool Has(const std::string& key) const { return node_.IsMap() && node_[key]; }
   template <typename T>
   T Get(const std::string& key, const char* expected) const {
+    if (!Has(key)) Fail(key, fmt::format("missing: expected {}", expected));
     return assets::YamlAs<T>(node_[key], source_, Key(key), expected);
   }
   // A path, resolved against the suite file's folder.

@@ -1,11 +1,16 @@
 #include "harness/runner.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
+#include <cstring>
 #include <fstream>
 #include <map>
 #include <mutex>
@@ -272,6 +277,20 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
         }
       }
     }
+    // An object the suite names but no method can run on is a typo or a
+    // missing annotation, not an empty row.
+    for (const std::string& code : spec.objects) {
+      const bool found = std::any_of(units_of.begin(), units_of.end(), [&](const auto& kind) {
+        return std::any_of(kind.second.begin(), kind.second.end(),
+                           [&](const TrialUnit& unit) { return unit.object == code; });
+      });
+      if (!found && !units_of.empty()) {
+        throw InputError(fmt::format(
+            "{}: key 'benchmarks.{}.objects': '{}' gives no trial: {} has no such object, or it "
+            "has none of the units (tasks, grasps) the suite's methods need",
+            suite.source.string(), b, code, spec.name));
+      }
+    }
   }
   std::sort(trials.begin(), trials.end(),
             [](const TrialSpec& a, const TrialSpec& b) { return a.id < b.id; });
@@ -307,6 +326,51 @@ Suite WithGeneratedInputs(const Suite& suite, const fs::path& inputs) {
   return resolved;
 }
 
+namespace {
+
+// One writer per run folder: an advisory lock on <out>/run.lock, which the
+// system drops when the holder exits (killed or requeued included). The
+// holder's pid and host are in the file, for the message of whoever waits.
+class RunLock {
+ public:
+  explicit RunLock(const fs::path& dir) {
+    const fs::path path = dir / "run.lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw std::runtime_error(
+          fmt::format("{}: cannot open the run lock: {}", path.string(), std::strerror(errno)));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      char holder[256] = {0};
+      const ssize_t n = ::pread(fd_, holder, sizeof(holder) - 1, 0);
+      ::close(fd_);
+      if (error != EWOULDBLOCK)
+        throw std::runtime_error(
+            fmt::format("{}: cannot take the run lock: {}", path.string(), std::strerror(error)));
+      std::string who(holder, n > 0 ? n : 0);
+      while (!who.empty() && std::isspace(static_cast<unsigned char>(who.back()))) who.pop_back();
+      throw InputError(fmt::format(
+          "{}: another gdbench run is writing into this folder ({}): wait for it, or use "
+          "another --out",
+          dir.string(), who.empty() ? "holder unknown" : who));
+    }
+    char host[256] = {0};
+    ::gethostname(host, sizeof(host) - 1);
+    const std::string who = fmt::format("pid {} on {}\n", ::getpid(), host);
+    if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, who.data(), who.size(), 0) < 0) {
+      // The lock holds without the note; only the waiting run's message is poorer.
+    }
+  }
+  ~RunLock() { ::close(fd_); }  // closing drops the lock
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
+
 RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
   if (options.shard_count < 1 || options.shard_index < 0 ||
       options.shard_index >= options.shard_count) {
@@ -314,10 +378,29 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
                                  options.shard_count));
   }
   const Clock::time_point start = Clock::now();
+  // A hand that cannot be loaded would fail every one of its trials: it is
+  // the configuration's error, reported before anything is written.
+  RunCache hands;
+  for (size_t h = 0; h < given_suite.hands.size(); ++h) {
+    try {
+      LoadSuiteHand(given_suite, static_cast<int>(h), hands);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: key 'hands.{}' ({}): {}", given_suite.source.string(), h,
+                                   given_suite.hands[h].name, e.what()));
+    }
+  }
   fs::create_directories(options.out);
+  const RunLock run_lock(options.out);
   // The hash is of the suite as given: generated inputs are a function of it.
   const std::string config_hash = ConfigHash(given_suite);
   const Suite suite = WithGeneratedInputs(given_suite, options.out / "inputs");
+  const std::vector<TrialSpec> all = ExpandTrials(suite);
+  if (all.empty()) {
+    throw InputError(fmt::format(
+        "{}: the suite gives no trials: its benchmarks have no units (objects with tasks, "
+        "stored grasps) its methods and hands run on",
+        suite.source.string()));
+  }
   results::RunStore store = results::RunStore::Open(options.out / results::kStoreFileName);
   if (const std::optional<std::string> existing = store.GetMeta("config_hash");
       existing && *existing != config_hash) {
@@ -331,7 +414,6 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
   store.SetMeta("git", GD_GIT_COMMIT);
 
   RunReport report;
-  const std::vector<TrialSpec> all = ExpandTrials(suite);
   report.trials_in_suite = static_cast<int>(all.size());
   const std::set<std::string> finished = store.FinishedIds();
   std::vector<const TrialSpec*> todo;
@@ -368,6 +450,7 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
   // This thread is the store's only writer: a batch per wake-up, so a killed
   // run loses at most the trials in flight and the batch being written.
   Progress progress(todo.size(), options.progress);
+  std::string write_failure;
   for (;;) {
     std::vector<results::TrialRecord> batch;
     {
@@ -376,12 +459,20 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
                     [&] { return !pending.empty() || running == 0; });
       batch.swap(pending);
     }
-    if (!batch.empty()) {
-      store.PutBatch(batch);
-      for (const results::TrialRecord& r : batch)
-        report.errors += r.status == results::TrialStatus::kError;
-      report.ran += static_cast<int>(batch.size());
-      progress.Update(report.ran, report.errors);
+    if (!batch.empty() && write_failure.empty()) {
+      try {
+        store.PutBatch(batch);
+        for (const results::TrialRecord& r : batch)
+          report.errors += r.status == results::TrialStatus::kError;
+        report.ran += static_cast<int>(batch.size());
+        progress.Update(report.ran, report.errors);
+      } catch (const std::exception& e) {
+        // The store cannot take more (disk full, locked by another
+        // process): stop handing out trials, let the workers finish the ones
+        // in flight, and end the run with what is stored intact.
+        write_failure = e.what();
+        next = todo.size();
+      }
     }
     if (running == 0) {
       std::lock_guard lock(mutex);
@@ -389,6 +480,12 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
     }
   }
   for (std::thread& t : threads) t.join();
+  if (!write_failure.empty()) {
+    throw std::runtime_error(fmt::format(
+        "the results store could not be written, so the run stopped: {}; the {} trials stored "
+        "before are kept, and a rerun into {} resumes after them",
+        write_failure, report.ran, options.out.string()));
+  }
   progress.Finish(report.ran, report.errors);
 
   // config.resolved.yaml: the suite as run, with versions and input hashes.

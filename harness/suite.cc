@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -24,6 +25,19 @@ using assets::CheckYamlKeys;
 using assets::FailAtKey;
 using assets::YamlAs;
 
+// The key a bare scalar stands for where a mapping may be written short
+// (`protocol: dexgraspnet`, `hands: [allegro]`, `methods: [heuristic]`,
+// `noise: structured-light`); "" where a scalar is only a value.
+std::string ScalarStandsFor(const std::vector<std::string>& parts, size_t depth) {
+  const std::string& top = parts[0];
+  if ((top == "protocol" || top == "render") && depth == 0) return "name";
+  if (top == "hands" && depth == 1) return "source";
+  if (top == "methods" && depth == 1) return "name";
+  if (top == "benchmarks" && depth == 2 && parts[2] == "protocol") return "name";
+  if (top == "observation" && depth == 1 && parts[1] == "noise") return "model";
+  return "";
+}
+
 // Sets `path` (dotted, list items by index) in `root` to the YAML value `text`.
 void ApplyOverride(YAML::Node root, const std::string& assignment) {
   const size_t eq = assignment.find('=');
@@ -40,38 +54,49 @@ void ApplyOverride(YAML::Node root, const std::string& assignment) {
   std::vector<std::string> parts;
   std::stringstream ss(path);
   for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
-  std::vector<YAML::Node> chain{root};
-  for (size_t i = 0; i + 1 < parts.size(); ++i) {
-    YAML::Node current = chain.back();
-    const std::string& part = parts[i];
-    if (current.IsSequence()) {
-      size_t index = 0;
-      try {
-        index = std::stoul(part);
-      } catch (const std::exception&) {
-        throw InputError(
-            fmt::format("override '{}': '{}' indexes a list: expected a number", assignment, part));
-      }
-      if (index >= current.size()) {
-        throw InputError(fmt::format("override '{}': index {} past the list's {} items", assignment,
-                                     index, current.size()));
-      }
-      chain.push_back(current[index]);
-    } else {
-      if (current[part].IsScalar() && parts[i] == "protocol") {
-        // `protocol: name` becomes a mapping so that one field can be overridden.
-        YAML::Node named;
-        named["name"] = current[part].as<std::string>();
-        current[part] = named;
-      }
-      chain.push_back(current[part]);
+  if (std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }))
+    throw InputError(fmt::format("override '{}': an empty key in '{}'", assignment, path));
+  auto index_of = [&](const YAML::Node& list, const std::string& part) {
+    size_t index = 0;
+    if (part.find_first_not_of("0123456789") != std::string::npos)
+      throw InputError(
+          fmt::format("override '{}': '{}' indexes a list: expected a number", assignment, part));
+    index = std::stoul(part);
+    if (index >= list.size()) {
+      throw InputError(fmt::format("override '{}': index {} past the list's {} items", assignment,
+                                   index, list.size()));
     }
+    return index;
+  };
+  YAML::Node current = root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node child =
+        current.IsSequence() ? current[index_of(current, parts[i])] : current[parts[i]];
+    if (child.IsScalar()) {
+      // A short form becomes its mapping so that one field can be set.
+      const std::string key = ScalarStandsFor(parts, i);
+      if (key.empty()) {
+        throw InputError(fmt::format("override '{}': '{}' is a value, not a mapping", assignment,
+                                     fmt::join(parts.begin(), parts.begin() + i + 1, ".")));
+      }
+      YAML::Node mapping;
+      mapping[key] = child.as<std::string>();
+      if (current.IsSequence())
+        current[index_of(current, parts[i])] = mapping;
+      else
+        current[parts[i]] = mapping;
+      // reset() rebinds a handle; = would write into the tree.
+      child.reset(current.IsSequence() ? current[index_of(current, parts[i])] : current[parts[i]]);
+    }
+    current.reset(child);
   }
-  YAML::Node parent = chain.back();
-  if (parent.IsSequence()) {
-    parent[std::stoul(parts.back())] = value;
+  if (current.IsSequence()) {
+    current[index_of(current, parts.back())] = value;
+  } else if (current.IsScalar()) {
+    throw InputError(fmt::format("override '{}': '{}' is a value, not a mapping", assignment,
+                                 fmt::join(parts.begin(), parts.end() - 1, ".")));
   } else {
-    parent[parts.back()] = value;
+    current[parts.back()] = value;
   }
 }
 
@@ -200,11 +225,43 @@ std::string StableHash(const std::string& text) {
   return fmt::format("{:016x}", hash);
 }
 
+namespace {
+
+// An error at a key a command-line override set is the override's, not the
+// file's: "override 'protocol.timestep=0' (command line): key ...: ...".
+std::string BlameOverride(const std::string& message, const std::vector<std::string>& overrides) {
+  const size_t key_at = message.find("key '");
+  if (key_at == std::string::npos) return message;
+  const size_t key_end = message.find('\'', key_at + 5);
+  if (key_end == std::string::npos) return message;
+  const std::string key = message.substr(key_at + 5, key_end - key_at - 5);
+  for (const std::string& o : overrides) {
+    const std::string path = o.substr(0, o.find('='));
+    if (key == path || key.rfind(path + ".", 0) == 0 || path.rfind(key + ".", 0) == 0)
+      return fmt::format("override '{}' (command line): {}", o, message.substr(key_at));
+  }
+  return message;
+}
+
+Suite ParseSuiteRoot(const YAML::Node& root, const std::string& source, const fs::path& base_dir);
+
+}  // namespace
+
 Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::path& base_dir,
                  const std::vector<std::string>& overrides) {
   YAML::Node root = assets::LoadYaml(yaml, source);
   if (!root.IsMap()) throw InputError(fmt::format("{}: expected a mapping at the top", source));
   for (const std::string& o : overrides) ApplyOverride(root, o);
+  try {
+    return ParseSuiteRoot(root, source, base_dir);
+  } catch (const InputError& e) {
+    throw InputError(BlameOverride(e.what(), overrides));
+  }
+}
+
+namespace {
+
+Suite ParseSuiteRoot(const YAML::Node& root, const std::string& source, const fs::path& base_dir) {
   CheckYamlKeys(
       root,
       {"suite", "benchmarks", "hands", "methods", "seeds", "protocol", "render", "observation"},
@@ -241,8 +298,12 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     spec.split = b["split"] ? entry.Get<std::string>("split", "a name") : spec.name;
     if (b["objects"])
       spec.objects = entry.Get<std::vector<std::string>>("objects", "a list of codes");
-    if (b["grasps_per_object"])
+    if (b["grasps_per_object"]) {
       spec.grasps_per_object = entry.Get<int>("grasps_per_object", "an integer");
+      if (spec.grasps_per_object < 0)
+        entry.Fail("grasps_per_object", fmt::format("expected >= 0 (0: every record), found {}",
+                                                    spec.grasps_per_object));
+    }
     if (b["hands"])
       spec.hands = entry.Get<std::vector<std::string>>("hands", "a list of hand names");
     if (b["methods"])
@@ -264,6 +325,8 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
     } else {
       CheckYamlKeys(h, {"name", "source", "asset_root", "search_paths", "kp", "kv", "force_limit"},
                     source, where);
+      if (!h["source"])
+        FailAtKey(source, h, where + ".source", "missing: expected a built-in hand or a file");
       spec.source =
           YamlAs<std::string>(h["source"], source, where + ".source", "a built-in hand or a file");
       if (h["name"]) spec.name = YamlAs<std::string>(h["name"], source, where + ".name", "a name");
@@ -277,11 +340,18 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
           spec.load.search_paths.push_back(Resolve(base_dir, p));
         }
       }
-      if (h["kp"]) spec.kp = YamlAs<double>(h["kp"], source, where + ".kp", "a number");
-      if (h["kv"]) spec.kv = YamlAs<double>(h["kv"], source, where + ".kv", "a number");
-      if (h["force_limit"])
-        spec.force_limit =
-            YamlAs<double>(h["force_limit"], source, where + ".force_limit", "a number");
+      // Gains and limits in the hand's own units (N/m or N·m/rad, N or N·m).
+      auto gain = [&](const char* key, double& value, bool zero_ok) {
+        if (!h[key]) return;
+        value = YamlAs<double>(h[key], source, where + "." + key, "a number");
+        if (!std::isfinite(value) || value < 0 || (!zero_ok && value == 0) || value > 1e6)
+          FailAtKey(source, h[key], where + "." + key,
+                    fmt::format("expected a number in {}0, 1e6], found {}", zero_ok ? "[" : "(",
+                                assets::YamlText(h[key])));
+      };
+      gain("kp", spec.kp, false);
+      gain("kv", spec.kv, true);
+      gain("force_limit", spec.force_limit, false);
     }
     const bool builtin =
         !fs::path(spec.source).has_parent_path() && fs::path(spec.source).extension().empty();
@@ -334,6 +404,7 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
   CheckMethodsRun(suite, root);
   return suite;
 }
+}  // namespace
 
 Suite LoadSuite(const fs::path& path, const std::vector<std::string>& overrides) {
   return ParseSuite(assets::ReadFileBytes(path), path.string(), fs::absolute(path).parent_path(),

@@ -311,18 +311,32 @@ std::optional<std::pair<std::string, std::string>> ProtocolProblem(const Success
     return expected("start_check", "grasp or pregrasp", p.start_check);
   if (!one_of(p.integrator, {"Euler", "RK4", "implicit"}))
     return expected("integrator", "Euler, RK4 or implicit", p.integrator);
-  if (!(p.timestep > 0))
-    return std::make_pair("timestep", fmt::format("expected > 0 s, found {}", p.timestep));
-  std::optional<std::pair<std::string, std::string>> negative;
+  // Past these a trial cannot be simulated in a sane time, or at all: MuJoCo
+  // needs steps well under the contacts' time constants.
+  constexpr double kMaxTimestep = 0.05, kMaxPhase = 600, kMaxIterations = 1e5;
+  if (!(p.timestep > 0 && p.timestep <= kMaxTimestep))
+    return std::make_pair(
+        "timestep", fmt::format("expected > 0 and <= {} s, found {}", kMaxTimestep, p.timestep));
+  std::optional<std::pair<std::string, std::string>> problem;
   SuccessProtocol fields = p;  // ForEachField lends its fields mutably
   fields.ForEachField([&](const char* name, const auto& value) {
     using T = std::decay_t<decltype(value)>;
     if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>) {
-      if (!negative && !(value >= 0))
-        negative = std::make_pair(std::string(name), fmt::format("expected >= 0, found {}", value));
+      const std::string key = name;
+      const bool is_time = key.size() > 5 && key.compare(key.size() - 5, 5, "_time") == 0;
+      const bool is_count = std::is_same_v<T, int> && key != "version";
+      if (problem) return;
+      if (!(value >= 0) || !std::isfinite(static_cast<double>(value)))
+        problem =
+            std::make_pair(key, fmt::format("expected a finite number >= 0, found {}", value));
+      else if (is_time && value > kMaxPhase)
+        problem = std::make_pair(key, fmt::format("expected <= {} s, found {}", kMaxPhase, value));
+      else if (is_count && value > kMaxIterations)
+        problem =
+            std::make_pair(key, fmt::format("expected <= {:g}, found {}", kMaxIterations, value));
     }
   });
-  return negative;
+  return problem;
 }
 
 assets::SceneOptions SceneOptionsFor(const SuccessProtocol& protocol,

@@ -198,8 +198,9 @@ std::vector<std::string> SuccessProtocolNames();
 
 // The first setting a run could only fail on in its trials, as (field,
 // what is wrong), or nullopt: the enumerations (success_rule, test_motion,
-// motion_frame, start_check, integrator) and the ranges (a positive time
-// step, durations and bounds not negative). Suites check it when read.
+// motion_frame, start_check, integrator) and the ranges: 0 < timestep <=
+// 0.05 s; every number finite and >= 0; each *_time <= 600 s; counts
+// (iterations, cycles, targets) <= 1e5. Suites check it when read.
 std::optional<std::pair<std::string, std::string>> ProtocolProblem(const SuccessProtocol& protocol);
 
 // The scene settings the protocol needs (time step, solver, object contact).

@@ -8,6 +8,7 @@ target_compile_definitions(gd_test_support PUBLIC GD_SHARED_DIR="${GD_SHARED_DIR
                            GD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_subdirectory(assets)
+add_subdirectory(faults)
 add_subdirectory(metrics)
 add_subdirectory(harness)
 add_subdirectory(render)

@@ -3,8 +3,10 @@
 // 2 bad usage or input.
 
 #include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <iostream>
 #include <map>
 
@@ -40,13 +42,16 @@ constexpr int kExitBadInput = 2;
 
 namespace fs = std::filesystem;
 
+// "I/N", each a whole decimal number: "0/2/3" and "1x/2" are refused.
 void ParseShard(const std::string& text, gd::harness::RunOptions& options) {
   const size_t slash = text.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(text);
-    options.shard_index = std::stoi(text.substr(0, slash));
-    options.shard_count = std::stoi(text.substr(slash + 1));
-  } catch (const std::exception&) {
+  auto whole = [&](size_t begin, size_t end, int& value) {
+    if (begin >= end) return false;
+    const auto [ptr, ec] = std::from_chars(text.data() + begin, text.data() + end, value);
+    return ec == std::errc() && ptr == text.data() + end;
+  };
+  if (slash == std::string::npos || !whole(0, slash, options.shard_index) ||
+      !whole(slash + 1, text.size(), options.shard_count)) {
     throw gd::InputError(fmt::format("--shard: expected I/N (e.g. 0/4), found '{}'", text));
   }
 }
@@ -267,13 +272,20 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "gdbench 0.1.0");
 
+  // An empty path would silently mean the current folder.
+  const CLI::Validator non_empty(
+      [](std::string& value) {
+        return value.empty() ? std::string("an empty path") : std::string();
+      },
+      "NON-EMPTY");
   // Options shared by run and eval.
   gd::harness::RunOptions run_options;
   std::string shard = "0/1";
   std::string columns = "split";
   auto add_run_options = [&](CLI::App* command) {
     command->add_option("--out", run_options.out, "Output folder; re-running into it resumes")
-        ->required();
+        ->required()
+        ->check(non_empty);
     command->add_option("--threads", run_options.threads, "Worker threads (one mjData each)")
         ->check(CLI::PositiveNumber);
     command->add_option("--shard", shard,
@@ -313,7 +325,8 @@ int main(int argc, char** argv) {
           "The benchmark's folder (DexGraspNet: with meshdata/ and dataset/; DexGraspBench: the "
           "folder with graspdata/, objects by obj_path beside or above it; TaskGrasp: the "
           "release's taskgrasp/ folder)")
-      ->required();
+      ->required()
+      ->check(non_empty);
   eval->add_option(
       "--hand", hand,
       "dexgraspnet: a built-in hand (allegro, shadow, robotiq-2f85) or a URDF/MJCF file");
@@ -348,7 +361,9 @@ int main(int argc, char** argv) {
   std::vector<std::string> merge_dirs;
   std::string merge_out;
   merge->add_option("DIR", merge_dirs, "Shard folders")->required()->expected(1, -1);
-  merge->add_option("--out", merge_out, "Merged run folder (must not hold a run yet)")->required();
+  merge->add_option("--out", merge_out, "Merged run folder (must not hold a run yet)")
+      ->required()
+      ->check(non_empty);
 
   CLI::App* assets =
       app.add_subcommand("assets", "Read and check benchmark assets and hand models");
@@ -374,7 +389,7 @@ int main(int argc, char** argv) {
       "make-mini",
       "Write the embedded mini suite's objects (DexGraspNet layout, with part labels)");
   std::string mini_dir;
-  make_mini->add_option("DIR", mini_dir, "Output folder")->required();
+  make_mini->add_option("DIR", mini_dir, "Output folder")->required()->check(non_empty);
   CLI::App* label_parts = assets->add_subcommand(
       "label-parts",
       "Label an object's pieces, faces or points by geometric regions (YAML, object frame, "
@@ -414,7 +429,9 @@ int main(int argc, char** argv) {
                    "ones beside the meshes")
       ->check(CLI::ExistingDirectory);
   render_parts->add_option("--object", parts_object, "One object code (default: every object)");
-  render_parts->add_option("--out", parts_out, "Output folder for <code>.png")->required();
+  render_parts->add_option("--out", parts_out, "Output folder for <code>.png")
+      ->required()
+      ->check(non_empty);
 
   CLI::App* compare = app.add_subcommand(
       "compare",
@@ -510,7 +527,7 @@ int main(int argc, char** argv) {
   demo_import->add_option("--prompt", import.prompt, "The generator's prompt, verbatim");
   demo_import->add_option("--grasp-frame", import.grasp_frame, "The frame where the hand holds")
       ->required();
-  demo_import->add_option("--out", import_out, "The bundle's folder")->required();
+  demo_import->add_option("--out", import_out, "The bundle's folder")->required()->check(non_empty);
 
   CLI::App* demo_generate = demo->add_subcommand(
       "generate",
@@ -532,7 +549,9 @@ int main(int argc, char** argv) {
                             "The instruction (default: the mini suite's)");
   demo_generate->add_option("--cache", generate_cache, "The providers' cache folder")
       ->capture_default_str();
-  demo_generate->add_option("--out", generate_out, "Where the accepted bundle goes")->required();
+  demo_generate->add_option("--out", generate_out, "Where the accepted bundle goes")
+      ->required()
+      ->check(non_empty);
 
   const gd::cli::SurveyCommands survey(app);
   try {
@@ -570,19 +589,24 @@ int main(int argc, char** argv) {
     if (eval->parsed()) {
       if (hand.empty())
         throw gd::InputError(fmt::format("eval --benchmark {}: needs --hand", benchmark));
-      // The same machinery as `run`, on a suite made from the flags.
+      // The same machinery as `run`, on a suite made from the flags; built
+      // as a YAML tree so that any character in a path survives.
       const fs::path root_path = fs::absolute(root);
-      std::string yaml = fmt::format(
-          "suite: eval-{}\nbenchmarks:\n  - {{name: {}, root: \"{}\", split: \"{}\", "
-          "grasps_per_object: {}}}\n"
-          "hands:\n  - {{source: \"{}\"{}}}\nmethods: [dataset]\nprotocol: {}\n",
-          benchmark, benchmark, root_path.string(),
-          split.empty() ? root_path.filename().string() : split, grasps_per_object,
-          fs::path(hand).has_parent_path() ? fs::absolute(hand).string() : hand,
-          asset_root.empty()
-              ? ""
-              : fmt::format(", asset_root: \"{}\"", fs::absolute(asset_root).string()),
-          protocol);
+      YAML::Node doc;
+      doc["suite"] = "eval-" + benchmark;
+      YAML::Node entry;
+      entry["name"] = benchmark;
+      entry["root"] = root_path.string();
+      entry["split"] = split.empty() ? root_path.filename().string() : split;
+      entry["grasps_per_object"] = grasps_per_object;
+      doc["benchmarks"].push_back(entry);
+      YAML::Node hand_entry;
+      hand_entry["source"] = fs::path(hand).has_parent_path() ? fs::absolute(hand).string() : hand;
+      if (!asset_root.empty()) hand_entry["asset_root"] = fs::absolute(asset_root).string();
+      doc["hands"].push_back(hand_entry);
+      doc["methods"].push_back("dataset");
+      doc["protocol"] = protocol;
+      const std::string yaml = YAML::Dump(doc);
       return Run(gd::harness::ParseSuite(yaml, "gdbench eval", fs::current_path(), overrides),
                  run_options, columns);
     }

@@ -7,6 +7,7 @@
 #include "assets/error.h"
 #include "assets/io.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
+#include "harness/demo_generation.h"
 #include "harness/methods/graspdreamer_demo.h"
 #include "harness/registry.h"
 #include "retarget/affordance.h"
@@ -33,6 +34,17 @@ DemoSource ParseDemoSource(const SuiteNode& entry) {
     if (rest.empty()) entry.Fail("demos", fmt::format("expected {}:<path>", kind));
     const fs::path path(rest);
     demos.path = path.is_absolute() ? path : (entry.base_dir() / path).lexically_normal();
+    // Checked now: a missing folder or a broken providers file would fail every trial.
+    std::error_code ec;
+    if (kind == "folder" && !fs::is_directory(demos.path, ec))
+      entry.Fail("demos", fmt::format("{}: no such folder", demos.path.string()));
+    if (kind == "providers") {
+      try {
+        ReadDemoGenerationSpec(demos.path);
+      } catch (const InputError& e) {
+        entry.Fail("demos", e.what());
+      }
+    }
   } else {
     entry.Fail(
         "demos",
@@ -72,7 +84,15 @@ PipelineSwitches ParsePipeline(const SuiteNode& p) {
   }
   if (switches.part_source == "provider" && switches.object_geometry == "mesh")
     p.Fail("part_source", "provider labels the observed pieces: needs object_geometry observation");
-  if (p.Has("taxonomy_rules")) switches.taxonomy_rules = p.Path("taxonomy_rules");
+  if (p.Has("taxonomy_rules")) {
+    switches.taxonomy_rules = p.Path("taxonomy_rules");
+    try {
+      retarget::ParseTaxonomyTable(assets::ReadFileBytes(switches.taxonomy_rules),
+                                   switches.taxonomy_rules.string());
+    } catch (const InputError& e) {
+      p.Fail("taxonomy_rules", e.what());
+    }
+  }
   if (p.Has("grasp_type_provider")) {
     switches.grasp_type_provider = ParseProviderSpec(p.node()["grasp_type_provider"], p.source(),
                                                      p.Key("grasp_type_provider"));

@@ -278,6 +278,10 @@ TEST(DemoBundle, ReadNamesTheFileFieldAndFrame) {
        "demo.json: key 'hand_side': expected one of \"left\", \"right\", found \"both\""},
       {[](Path d) { ReplaceInJson(d, "\"notes\"", "\"note\""); },
        "demo.json: key 'note': unknown in schema 1"},
+      {[](Path d) {
+         ReplaceInJson(d, "\"task\": \"drink\",", "\"task\": \"drink\", \"task\": \"pour\",");
+       },
+       "demo.json: key 'task' given twice in one object"},
       // X_CO whose source is not said: truth and estimate must not be confused.
       {[](Path d) { ReplaceInJson(d, "\"estimate:foundationpose\"", "\"none\""); },
        "demo.json: key 'object_poses': frames.npz holds X_CO: say whose poses they are"},

@@ -119,6 +119,39 @@ TEST(MeshTest, BadInputIsAnErrorNamingTheFile) {
   EXPECT_THROW(ReadMeshGroups(dir.path() / "missing.obj"), gd::InputError);
 }
 
+// A PLY header that declares more elements than its bytes can hold is
+// refused before assimp allocates for them (a 75-byte file claiming 10⁸
+// vertices made it spin for minutes); a real binary PLY still reads.
+TEST(MeshTest, APlyHeaderClaimingMoreThanTheFileHoldsIsRefused) {
+  gd::testing::ScratchDir dir("mesh");
+  gd::testing::WriteFile(dir.path() / "huge.ply",
+                         "ply\nformat ascii 1.0\nelement vertex 100000000\nproperty float x\n"
+                         "end_header\n0\n");
+  try {
+    ReadMeshGroups(dir.path() / "huge.ply");
+    FAIL() << "expected an error";
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.ply: the PLY header declares 100000000 elements "
+                                         "'vertex', which need at least 200000000 bytes"),
+              std::string::npos)
+        << e.what();
+  }
+  // Binary: 3 floats a vertex, so 3 vertices need 36 bytes, and 35 is short by one.
+  std::string header =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\nproperty list uchar int "
+      "vertex_indices\nend_header\n";
+  const float xyz[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  const int32_t indices[3] = {0, 1, 2};
+  std::string body(reinterpret_cast<const char*>(xyz), sizeof(xyz));
+  body += '\3';
+  body.append(reinterpret_cast<const char*>(indices), sizeof(indices));
+  gd::testing::WriteFile(dir.path() / "tri.ply", header + body);
+  EXPECT_EQ(ReadMesh(dir.path() / "tri.ply").num_faces(), 1);
+  gd::testing::WriteFile(dir.path() / "short.ply", header + body.substr(0, 35));
+  EXPECT_THROW(ReadMeshGroups(dir.path() / "short.ply"), gd::InputError);
+}
+
 TEST(MeshTest, EncodeMshLayout) {
   TriangleMesh mesh;
   mesh.vertices.resize(3, 3);

@@ -68,10 +68,13 @@ nlohmann::json Stage(const gd::results::TrialRecord& record, const std::string& 
 }
 
 TEST(GraspDreamerSuiteTest, SwitchesNameTheVariantAndSourcesParse) {
+  gd::testing::ScratchDir dir("gd-switches");
+  fs::create_directories(dir.path() / "bundles/veo");
   const Suite suite = MiniSuite("[allegro]", R"(
   - {name: graspdreamer, demos: "synthetic:scale-drift", demo_strength: 0.5}
   - {name: graspdreamer, demos: "synthetic:scale-drift", pipeline: {hand_opt: false, contact: false}}
-  - {name: graspdreamer, demos: "folder:bundles/veo"})");
+  - {name: graspdreamer, demos: "folder:bundles/veo"})",
+                                1, dir.path());
   ASSERT_EQ(suite.methods.size(), 3u);
   EXPECT_EQ(suite.methods[0].variant, "full");
   EXPECT_EQ(Demos(suite, 0).strength, 0.5);

@@ -171,35 +171,42 @@ TEST(RunnerTest, BadInputsEndTheirTrialsInErrorAndTheRestRun) {
       root / "dataset" / (mug + ".npy"),
       WithNanAfter(gd::testing::ReadFile(sample / "dataset" / (mug + ".npy")), "robot0:FFJ3"));
   fs::copy_file(sample / "dataset" / (banana + ".npy"), root / "dataset" / (banana + ".npy"));
-  // A second hand whose file does not compile.
+  const fs::path data = gd::testing::SharedDataDir();
+  const std::string suite_text = fmt::format(
+      R"(suite: bad-inputs
+benchmarks: [{{name: dexgraspnet, root: "{}", grasps_per_object: 3}}]
+methods: [dataset]
+protocol: {{name: dexgraspnet, test_time: 0.3, settle_time: 0.1}}
+hands:
+  - {{source: "{}", asset_root: "{}"}}
+)",
+      root.string(), (data / "hands/dexgraspnet_shadow/shadow_hand_wrist_free.xml").string(),
+      (data / "hands/dexgraspnet_shadow/meshes").string());
+  // A hand whose file does not compile is the configuration's error: the
+  // run refuses before any trial, naming the hand and its file.
   gd::testing::WriteFile(dir.path() / "broken.xml",
                          "<mujoco><worldbody><body name='palm'><joint name='j' range='0 1'/>"
                          "<geom type='mesh' mesh='no_such_mesh'/></body></worldbody></mujoco>");
-  const fs::path data = gd::testing::SharedDataDir();
-  const Suite suite = ParseSuite(
-      fmt::format(R"(suite: bad-inputs
-benchmarks: [{{name: dexgraspnet, root: "{}", grasps_per_object: 3}}]
-hands:
-  - {{source: "{}", asset_root: "{}"}}
-  - "{}"
-methods: [dataset]
-protocol: {{name: dexgraspnet, test_time: 0.3, settle_time: 0.1}}
-)",
-                  root.string(),
-                  (data / "hands/dexgraspnet_shadow/shadow_hand_wrist_free.xml").string(),
-                  (data / "hands/dexgraspnet_shadow/meshes").string(),
-                  (dir.path() / "broken.xml").string()),
-      "bad.yaml", dir.path());
+  try {
+    gd::harness::RunSuite(
+        ParseSuite(suite_text + fmt::format("  - \"{}\"\n", (dir.path() / "broken.xml").string()),
+                   "bad.yaml", dir.path(), {}),
+        Options(dir.path() / "refused", 2));
+    ADD_FAILURE() << "a broken hand was run";
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml: key 'hands.1' (broken): "), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("broken.xml"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "refused"));
+  const Suite suite = ParseSuite(suite_text, "bad.yaml", dir.path());
   const auto report = gd::harness::RunSuite(suite, Options(dir.path() / "out", 2));
-  ASSERT_EQ(report.ran, 12);
+  ASSERT_EQ(report.ran, 6);
   int evaluated = 0;
   for (const gd::results::TrialRecord& r :
        gd::results::RunStore::Open(dir.path() / "out/results.sqlite").LoadAll()) {
     SCOPED_TRACE(r.hand + " " + r.object + " " + std::to_string(r.grasp_index) + ": " + r.reason);
-    if (r.hand == "broken") {
-      EXPECT_EQ(r.status, gd::results::TrialStatus::kError);
-      EXPECT_NE(r.reason.find("broken.xml"), std::string::npos);
-    } else if (r.object == banana) {
+    if (r.object == banana) {
       EXPECT_EQ(r.status, gd::results::TrialStatus::kError);
       EXPECT_NE(r.reason.find("decomposed.obj"), std::string::npos);
     } else if (r.grasp_index == 0) {
@@ -214,7 +221,7 @@ protocol: {{name: dexgraspnet, test_time: 0.3, settle_time: 0.1}}
     }
   }
   EXPECT_EQ(evaluated, 2);
-  EXPECT_EQ(report.errors, 9);
+  EXPECT_EQ(report.errors, 3);
 }
 
 TEST(SuiteTest, UnknownKeysAndBadOverridesNameTheKey) {
@@ -261,8 +268,13 @@ TEST(SuiteTest, ProtocolSettingsThatCannotRunAreRefusedAtRead) {
       {"protocol.start_check=never", "key 'protocol.start_check': expected grasp or pregrasp"},
       {"protocol.integrator=implicitfast",
        "key 'protocol.integrator': expected Euler, RK4 or implicit"},
-      {"protocol.timestep=0", "key 'protocol.timestep': expected > 0 s"},
-      {"protocol.test_time=-1", "key 'protocol.test_time': expected >= 0"},
+      {"protocol.timestep=0", "key 'protocol.timestep': expected > 0 and <= 0.05 s"},
+      {"protocol.timestep=-0.002", "key 'protocol.timestep': expected > 0 and <= 0.05 s"},
+      {"protocol.timestep=1e308", "key 'protocol.timestep': expected > 0 and <= 0.05 s"},
+      {"protocol.test_time=-1", "key 'protocol.test_time': expected a finite number >= 0"},
+      {"protocol.test_time=1e9", "key 'protocol.test_time': expected <= 600 s"},
+      {"protocol.friction=.nan", "key 'protocol.friction': expected a finite number >= 0"},
+      {"protocol.solver_iterations=1000000000", "key 'protocol.solver_iterations': expected <="},
   };
   for (const auto& [override_text, message] : cases) {
     try {
@@ -270,6 +282,11 @@ TEST(SuiteTest, ProtocolSettingsThatCannotRunAreRefusedAtRead) {
       ADD_FAILURE() << override_text << " was accepted";
     } catch (const gd::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+      // The override set it, so the message blames the command line, not the file.
+      EXPECT_EQ(std::string(e.what()).rfind(
+                    fmt::format("override '{}' (command line): ", override_text), 0),
+                0u)
+          << e.what();
     }
   }
   // Every preset passes its own check.
