@@ -232,10 +232,13 @@ HamerFrame ReadHamerFrame(const fs::path& npz) {
         fmt::format("{}: 'right' is {}; expected 1 (right hand) or 0 (left)", npz.string(), right));
   }
   out.right = right == 1;
+  // A side past this is no camera's, and would not fit the bundle's ints.
+  constexpr double kMaxImageSide = 32768;
   for (const double n : img_size) {
-    if (n < 1 || n != std::round(n)) {
-      throw InputError(fmt::format("{}: 'img_size' is [{}, {}]; expected [W, H] in whole pixels",
-                                   npz.string(), img_size[0], img_size[1]));
+    if (!(n >= 1 && n <= kMaxImageSide) || n != std::round(n)) {
+      throw InputError(
+          fmt::format("{}: 'img_size' is [{}, {}]; expected [W, H] in whole pixels, each 1 to {:g}",
+                      npz.string(), img_size[0], img_size[1], kMaxImageSide));
     }
   }
   const double s = cam[0];

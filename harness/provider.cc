@@ -20,6 +20,7 @@
 
 #include "assets/error.h"
 #include "assets/yaml_input.h"
+#include "harness/stop.h"
 #include "harness/suite.h"
 
 extern char** environ;
@@ -159,10 +160,11 @@ bool Exited(pid_t pid) {
   return waitid(P_PID, pid, &info, WEXITED | WNOHANG | WNOWAIT) == 0 && info.si_pid == pid;
 }
 
+// False at the deadline, or at once when the run is asked to stop.
 bool WaitForExit(pid_t pid, Clock::time_point deadline) {
   auto pause = std::chrono::milliseconds(1);
   while (!Exited(pid)) {
-    if (Clock::now() >= deadline) return false;
+    if (Clock::now() >= deadline || StopRequested()) return false;
     std::this_thread::sleep_for(std::min<Clock::duration>(pause, deadline - Clock::now()));
     pause = std::min(pause * 2, std::chrono::milliseconds(20));
   }
@@ -212,10 +214,15 @@ Attempt RunOnce(const ProviderSpec& spec, const ProviderRunOptions& options, con
   const auto timeout =
       std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(spec.timeout_s));
   const bool timed_out = !WaitForExit(pid, start + timeout);
+  const bool stopped = timed_out && StopRequested();
   if (timed_out) {
     killpg(pid, SIGTERM);
-    WaitForExit(pid, Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                        std::chrono::duration<double>(options.kill_grace_s)));
+    // A stopping run gives the group a moment, not the full grace.
+    const double grace = stopped ? std::min(options.kill_grace_s, 0.5) : options.kill_grace_s;
+    const Clock::time_point until = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(grace));
+    while (!Exited(pid) && Clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   killpg(pid, SIGKILL);
   int status = 0;
@@ -223,7 +230,9 @@ Attempt RunOnce(const ProviderSpec& spec, const ProviderRunOptions& options, con
   }
   if (WIFEXITED(status)) attempt.exit_code = WEXITSTATUS(status);
   if (WIFSIGNALED(status)) attempt.signal = WTERMSIG(status);
-  if (timed_out) {
+  if (stopped) {
+    attempt.problem = "was stopped: the run was interrupted";
+  } else if (timed_out) {
     attempt.status = ProviderStatus::kTimedOut;
     attempt.problem = fmt::format("timed out after {:g} s", spec.timeout_s);
   } else if (attempt.signal != 0) {
@@ -403,8 +412,9 @@ ProviderResult RunProvider(const ProviderSpec& spec, const nlohmann::json& reque
         WriteAtomically(result.dir / "done.json", done.dump(2) + "\n");
         break;
       }
-      // A command that cannot start will not start on a retry either.
-      if (!run.started) break;
+      // A command that cannot start will not start on a retry either; a
+      // stopping run tries nothing more.
+      if (!run.started || StopRequested()) break;
     }
     result.stderr_tail = ReadTail(result.dir / "stderr.txt", kStderrTailBytes);
     if (result.ok()) {

@@ -23,6 +23,7 @@
 #include "harness/provider.h"
 #include "harness/registry.h"
 #include "harness/run_cache.h"
+#include "harness/stop.h"
 #include "results/run_dir.h"
 #include "results/run_store.h"
 
@@ -434,7 +435,7 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
   std::atomic<int> running{std::max(1, options.threads)};
   auto worker = [&] {
     DataPool pool;
-    for (size_t i; (i = next.fetch_add(1)) < todo.size();) {
+    for (size_t i; !StopRequested() && (i = next.fetch_add(1)) < todo.size();) {
       results::TrialRecord record = Evaluate(run, *todo[i], pool, options.out);
       record.config_hash = config_hash;
       std::lock_guard lock(mutex);
@@ -459,7 +460,9 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
                     [&] { return !pending.empty() || running == 0; });
       batch.swap(pending);
     }
-    if (!batch.empty() && write_failure.empty()) {
+    // After a stop request the trials still arriving were cut short (their
+    // providers killed): not stored, so a rerun redoes them.
+    if (!batch.empty() && write_failure.empty() && !StopRequested()) {
       try {
         store.PutBatch(batch);
         for (const results::TrialRecord& r : batch)
@@ -480,6 +483,15 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
     }
   }
   for (std::thread& t : threads) t.join();
+  if (StopRequested()) {
+    progress.Finish(report.ran, report.errors);
+    throw RunInterrupted(
+        StopSignal(),
+        fmt::format("stopped{}: {} trials stored in {}; the trials in flight were discarded, and "
+                    "a rerun into the folder resumes after the stored ones",
+                    StopSignal() ? fmt::format(" by signal {}", StopSignal()) : "", report.ran,
+                    options.out.string()));
+  }
   if (!write_failure.empty()) {
     throw std::runtime_error(fmt::format(
         "the results store could not be written, so the run stopped: {}; the {} trials stored "

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,10 +36,25 @@ struct RunReport {
   std::string ablation_table;  // results::WriteAblationTable's, "" when the run has no variants
 };
 
+// The run stopped on a stop request (harness/stop.h): what was committed is
+// kept; `signal` is the request's (0: not a signal).
+class RunInterrupted : public std::runtime_error {
+ public:
+  RunInterrupted(int signal, const std::string& what) : std::runtime_error(what), signal_(signal) {}
+  int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
 // Runs a suite into `options.out` (design: "Output directory"): resumes what
 // a previous run into the same folder left, writes results in transactions of
 // a few trials, then summary.json, tables/ and config.resolved.yaml. Throws
-// gd::InputError when the folder holds a run of another configuration.
+// gd::InputError for a configuration that cannot run (a hand that does not
+// load, an object that gives no trial, a folder that holds a run of another
+// configuration or is locked by another run), RunInterrupted on a stop
+// request, and std::runtime_error when the store cannot be written (what it
+// holds is kept).
 RunReport RunSuite(const Suite& suite, const RunOptions& options);
 
 // The suite with generated inputs written under `inputs` and their roots

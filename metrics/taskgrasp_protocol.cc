@@ -83,6 +83,15 @@ TaskGraspPrediction ParsePrediction(const std::string& line, const std::string& 
           "{}: key 'pose': expected a rigid transform (rotation, translation; last row 0 0 0 1)",
           where));
     }
+    // Finite is not enough: a grasp 10³⁰⁰ m from its object breaks the
+    // scene it is scored in, and no grasp of an object is 100 m from it.
+    constexpr double kMaxOffset = 100;  // m
+    const double offset = m.topRightCorner<3, 1>().lpNorm<Eigen::Infinity>();
+    if (offset > kMaxOffset) {
+      throw InputError(fmt::format(
+          "{}: key 'pose': translation {:g} m from the object; expected at most {:g} m per axis",
+          where, offset, kMaxOffset));
+    }
     p.X_OG.linear() = r;
     p.X_OG.translation() = m.topRightCorner<3, 1>();
   }

@@ -7,6 +7,7 @@
 
 #include <CLI/CLI.hpp>
 #include <charconv>
+#include <csignal>
 #include <iostream>
 #include <map>
 
@@ -25,6 +26,7 @@
 #include "harness/part_figure.h"
 #include "harness/registry.h"
 #include "harness/runner.h"
+#include "harness/stop.h"
 #include "harness/suite.h"
 #include "harness/taskgrasp_eval.h"
 #include "harness/trial_render.h"
@@ -41,6 +43,26 @@ constexpr int kExitFailedRun = 1;
 constexpr int kExitBadInput = 2;
 
 namespace fs = std::filesystem;
+
+// SIGINT and SIGTERM ask the run to stop (harness/stop.h): it discards the
+// trials in flight, kills provider processes, keeps the store and exits
+// 128 + the signal. A second signal ends the process at once.
+void OnStopSignal(int signal) {
+  if (gd::harness::StopRequested()) {
+    std::signal(signal, SIG_DFL);
+    std::raise(signal);
+    return;
+  }
+  gd::harness::RequestStop(signal);
+}
+
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
 
 // "I/N", each a whole decimal number: "0/2/3" and "1x/2" are refused.
 void ParseShard(const std::string& text, gd::harness::RunOptions& options) {
@@ -569,6 +591,7 @@ int main(int argc, char** argv) {
 
   try {
     ParseShard(shard, run_options);
+    if (run->parsed() || eval->parsed()) InstallStopHandlers();
     if (run->parsed()) {
       return Run(gd::harness::LoadSuite(suite_path, overrides), run_options, columns);
     }
@@ -683,6 +706,9 @@ int main(int argc, char** argv) {
   } catch (const gd::InputError& e) {
     std::cerr << "gdbench: error: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const gd::harness::RunInterrupted& e) {
+    std::cerr << "gdbench: " << e.what() << "\n";
+    return e.signal() > 0 ? 128 + e.signal() : kExitFailedRun;
   } catch (const gd::results::ResultsError& e) {
     std::cerr << "gdbench: error: " << e.what() << "\n";
     return kExitBadInput;

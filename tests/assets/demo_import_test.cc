@@ -192,6 +192,23 @@ TEST(HamerImportTest, ErrorsNameTheFileAndKey) {
   EXPECT_TRUE(Contains(error, "'pred_keypoints_3d' has dtype <i4; expected float32 or float64"))
       << error;
 
+  // An image size no camera has (10¹² pixels wide) is refused, naming the input.
+  HamerFixture huge;
+  WriteHamer(file, huge);
+  {
+    auto arrays = gd::assets::ReadNpz(file);
+    std::vector<std::pair<std::string, std::string>> members;
+    for (const auto& [key, array] : arrays) {
+      std::vector<double> values = array.ToDoubles();
+      if (key == "img_size") values[0] = 1e12;
+      members.push_back({key, Npy("<f8", array.ShapeString(), Raw(values))});
+    }
+    gd::assets::WriteNpz(file, members, false);
+  }
+  error = InputErrorOf([&] { gd::assets::ReadHamerFrame(file); });
+  EXPECT_TRUE(Contains(error, "00003.npz: 'img_size' is [1000000000000, ")) << error;
+  EXPECT_TRUE(Contains(error, "each 1 to 32768")) << error;
+
   // pred_cam_t disagreeing with pred_cam: a dump that mixes frames.
   HamerFixture h;
   WriteHamer(file, h);

@@ -6,12 +6,19 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "results/run_store.h"
 #include "tests/support/test_support.h"
@@ -165,6 +172,66 @@ TEST(FaultsTest, EvalTakesPathsWithQuotesAndBackslashes) {
                   (hand / "shadow_hand_wrist_free.xml").string(), (hand / "meshes").string()));
   EXPECT_EQ(outcome.exit_code, 0) << outcome.output;
   EXPECT_THAT(outcome.output, HasSubstr("3 trials in the suite"));
+}
+
+// Whether `pid` is a live process (a zombie waiting for its reaper is not).
+bool Alive(pid_t pid) {
+  std::ifstream stat(fmt::format("/proc/{}/stat", pid));
+  std::string text;
+  if (!std::getline(stat, text)) return false;
+  const size_t paren = text.rfind(')');
+  return paren == std::string::npos || paren + 2 >= text.size() || text[paren + 2] != 'Z';
+}
+
+// SIGTERM to a run whose providers hang: it stops within seconds, kills the
+// providers' process groups (the children that ignore SIGTERM included),
+// discards the trials in flight, keeps the store and exits 128 + 15.
+TEST(FaultsTest, SigtermStopsARunAndLeavesNoProviderBehind) {
+  gd::testing::ScratchDir dir("faults_sigterm");
+  const fs::path pids = dir.path() / "provider_pids";
+  gd::testing::WriteFile(
+      dir.path() / "hang.yaml",
+      fmt::format("generator: {{command: [/bin/sh, \"{}\", \"{}\"], timeout_s: 300, retries: 0}}\n",
+                  (fs::path(GD_SOURCE_DIR) / "tests/harness/providers/hang.sh").string(),
+                  pids.string()));
+  gd::testing::WriteFile(dir.path() / "s.yaml",
+                         "suite: s\nbenchmarks: [{name: mini, split: mini}]\nhands: [allegro]\n"
+                         "methods: [{name: graspdreamer, demos: \"providers:hang.yaml\"}]\n");
+  const pid_t run = fork();
+  ASSERT_GE(run, 0);
+  if (run == 0) {
+    ::chdir(dir.path().c_str());
+    const int log = ::open("gdbench.log", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(log, 1);
+    ::dup2(log, 2);
+    ::execl(GD_GDBENCH, GD_GDBENCH, "run", "s.yaml", "--out", "out", "--threads", "2",
+            "--no-progress", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::vector<pid_t> children;
+  for (int i = 0; i < 600 && children.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream in(pids);
+    for (pid_t pid; in >> pid;) children.push_back(pid);
+  }
+  ASSERT_FALSE(children.empty()) << gd::testing::ReadFile(dir.path() / "gdbench.log");
+  const auto sent = std::chrono::steady_clock::now();
+  ASSERT_EQ(::kill(run, SIGTERM), 0);
+  int status = 0;
+  pid_t waited = 0;
+  while ((waited = ::waitpid(run, &status, WNOHANG)) == 0 &&
+         std::chrono::steady_clock::now() - sent < std::chrono::seconds(30))
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  if (waited == 0) ::kill(run, SIGKILL);
+  ASSERT_EQ(waited, run) << "the run did not stop within 30 s";
+  const std::string log = gd::testing::ReadFile(dir.path() / "gdbench.log");
+  ASSERT_TRUE(WIFEXITED(status)) << log;
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGTERM) << log;
+  EXPECT_THAT(log, HasSubstr("stopped by signal 15: 0 trials stored"));
+  for (int i = 0; i < 40 && std::any_of(children.begin(), children.end(), Alive); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (pid_t child : children) EXPECT_FALSE(Alive(child)) << "provider child " << child;
+  EXPECT_TRUE(gd::results::RunStore::Open(dir.path() / "out/results.sqlite").LoadAll().empty());
 }
 
 }  // namespace

@@ -118,7 +118,9 @@ TEST(TaskGraspTrialsTest, TrialsAreTheFoldsSamplesForTheNamedHandsAndScoreByLabe
     EXPECT_EQ(r.status == gd::results::TrialStatus::kSuccess, positive);
     // The jaws closed on the candidate: a positive's points between the pads
     // are the task part's (a negative may be on the part but unreachable).
-    if (positive) EXPECT_EQ(r.metrics.at("pia"), 1) << trial.object << " " << trial.task;
+    if (positive) {
+      EXPECT_EQ(r.metrics.at("pia"), 1) << trial.object << " " << trial.task;
+    }
     EXPECT_TRUE(r.metrics.count("physics_success")) << r.details_json;
     EXPECT_TRUE(r.metrics.count("cloud_collision_points"));
     if (suite.methods[trial.method].name == "random-candidate") {

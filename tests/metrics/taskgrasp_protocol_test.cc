@@ -287,6 +287,12 @@ TEST_F(TaskGraspProtocolTest, MalformedPredictionLinesNameFileAndLine) {
   e = error_of(fmt::format(R"({{"object": "001_mug", "task": "pour", "pose": [{}]}})",
                            "2, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1"));
   EXPECT_NE(e.find("bad.jsonl:1: key 'pose': expected a rigid"), std::string::npos) << e;
+  // Huge but finite: refused at its line rather than breaking the trial's scene.
+  e = error_of(fmt::format(R"({{"object": "001_mug", "task": "pour", "pose": [{}]}})",
+                           "1, 0, 0, 1e300, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1"));
+  EXPECT_NE(e.find("bad.jsonl:1: key 'pose': translation 1e+300 m from the object"),
+            std::string::npos)
+      << e;
 }
 
 TEST(AveragePrecision, MatchesHandComputedValues) {
