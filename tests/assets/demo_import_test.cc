@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -192,34 +193,26 @@ TEST(HamerImportTest, ErrorsNameTheFileAndKey) {
   EXPECT_TRUE(Contains(error, "'pred_keypoints_3d' has dtype <i4; expected float32 or float64"))
       << error;
 
-  // An image size no camera has (10¹² pixels wide) is refused, naming the input.
-  HamerFixture huge;
-  WriteHamer(file, huge);
-  {
-    auto arrays = gd::assets::ReadNpz(file);
+  // A sound frame with one array's values changed by `edit`.
+  const auto write_edited = [&](const std::string& name,
+                                const std::function<void(std::vector<double>&)>& edit) {
+    WriteHamer(file, HamerFixture{});
     std::vector<std::pair<std::string, std::string>> members;
-    for (const auto& [key, array] : arrays) {
+    for (const auto& [key, array] : gd::assets::ReadNpz(file)) {
       std::vector<double> values = array.ToDoubles();
-      if (key == "img_size") values[0] = 1e12;
+      if (key == name) edit(values);
       members.push_back({key, Npy("<f8", array.ShapeString(), Raw(values))});
     }
     gd::assets::WriteNpz(file, members, false);
-  }
+  };
+  // An image size no camera has (10¹² pixels wide) is refused, naming the input.
+  write_edited("img_size", [](std::vector<double>& v) { v[0] = 1e12; });
   error = InputErrorOf([&] { gd::assets::ReadHamerFrame(file); });
   EXPECT_TRUE(Contains(error, "00003.npz: 'img_size' is [1000000000000, ")) << error;
   EXPECT_TRUE(Contains(error, "each 1 to 32768")) << error;
 
   // pred_cam_t disagreeing with pred_cam: a dump that mixes frames.
-  HamerFixture h;
-  WriteHamer(file, h);
-  auto arrays = gd::assets::ReadNpz(file);
-  std::vector<std::pair<std::string, std::string>> members;
-  for (const auto& [key, array] : arrays) {
-    std::vector<double> values = array.ToDoubles();
-    if (key == "pred_cam_t") values[2] *= 1.1;
-    members.push_back({key, Npy("<f8", array.ShapeString(), Raw(values))});
-  }
-  gd::assets::WriteNpz(file, members, false);
+  write_edited("pred_cam_t", [](std::vector<double>& v) { v[2] *= 1.1; });
   error = InputErrorOf([&] { gd::assets::ReadHamerFrame(file); });
   EXPECT_TRUE(Contains(error, "00003.npz: 'pred_cam_t'")) << error;
   EXPECT_TRUE(Contains(error, "does not match 'pred_cam'")) << error;
