@@ -289,12 +289,41 @@ void AddLink(const urdf::Link& link, XMLElement* parent, const Eigen::Isometry3d
 std::string UrdfToMjcf(const fs::path& path, const HandLoadOptions& options, FileTable& files,
                        std::vector<std::string>& notes) {
   const std::string text = ReadFileBytes(path);
+  {
+    // urdfdom says nothing of where an XML error is: tinyxml2 does.
+    XMLDocument check;
+    if (check.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
+      throw InputError(fmt::format("{}: line {}: malformed XML: {}", path.string(),
+                                   check.ErrorLineNum(), check.ErrorStr()));
+    }
+  }
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   if (!model)
     throw InputError(
         fmt::format("{}: not a valid URDF (urdfdom could not parse it)", path.string()));
   const urdf::LinkConstSharedPtr root = model->getRoot();
   if (!root) throw InputError(fmt::format("{}: URDF has no root link", path.string()));
+  for (const auto& [name, joint] : model->joints_) {
+    if (joint->parent_link_name == joint->child_link_name)
+      throw InputError(fmt::format("{}: joint '{}': its parent and child are both link '{}'",
+                                   path.string(), name, joint->child_link_name));
+  }
+  {
+    // Every link hangs from the root; urdfdom drops one that does not.
+    std::set<std::string> reached;
+    std::vector<urdf::LinkConstSharedPtr> stack = {root};
+    while (!stack.empty()) {
+      const urdf::LinkConstSharedPtr link = stack.back();
+      stack.pop_back();
+      if (!reached.insert(link->name).second) continue;
+      for (const auto& child : link->child_links) stack.push_back(child);
+    }
+    for (const auto& [name, link] : model->links_) {
+      if (!reached.count(name))
+        throw InputError(fmt::format("{}: link '{}' is not connected to the root link '{}'",
+                                     path.string(), name, root->name));
+    }
+  }
 
   XMLDocument doc;
   XMLElement* mujoco = doc.NewElement("mujoco");

@@ -129,8 +129,11 @@ std::string InspectHand(const std::string& name_or_path, const assets::HandLoadO
       fmt::format("hand '{}' from {}\n  root body: {}\n  mass: {:.3f} kg\n  joints ({}):\n",
                   hand.name, hand.source, hand.root_body, hand.TotalMass(), hand.joints.size());
   for (const assets::HandJoint& j : hand.joints) {
-    out += fmt::format("    {:<16} {} [{:+.4f}, {:+.4f}] {}\n", j.name,
-                       j.is_slide ? "slide" : "hinge", j.lower, j.upper, j.is_slide ? "m" : "rad");
+    const char* unit = j.is_slide ? "m" : "rad";
+    out += j.limited ? fmt::format("    {:<16} {} [{:+.4f}, {:+.4f}] {}\n", j.name,
+                                   j.is_slide ? "slide" : "hinge", j.lower, j.upper, unit)
+                     : fmt::format("    {:<16} {} unlimited ({})\n", j.name,
+                                   j.is_slide ? "slide" : "hinge", unit);
   }
   out += fmt::format("  fingertips ({}):\n", hand.fingertips.size());
   for (const assets::Fingertip& t : hand.fingertips) {

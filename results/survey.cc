@@ -456,7 +456,8 @@ ParsedRatings ParseRatingsCsv(const std::string& text, const std::string& file,
                               const SurveyKey& key) {
   ParsedRatings out;
   std::vector<std::string> lines;
-  std::istringstream in(text);
+  // Spreadsheets save CSV with a UTF-8 byte-order mark; it is not part of the header.
+  std::istringstream in(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);
   for (std::string line; std::getline(in, line);) {
     if (!line.empty() && line.back() == '\r') line.pop_back();
     lines.push_back(line);

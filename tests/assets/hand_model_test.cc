@@ -156,6 +156,35 @@ TEST(HandModelTest, BadHandFilesAreErrorsNamingTheFile) {
   gd::testing::WriteFile(dir.path() / "notxml.xml", "<mujoco><worldbody>");
   EXPECT_THROW(LoadHand((dir.path() / "notxml.xml").string()), gd::InputError);
   EXPECT_THROW(LoadHand("no-such-hand"), gd::InputError);
+
+  // A URDF joint whose parent is its own child: urdfdom drops the link; we refuse.
+  const std::string links =
+      R"(<link name="base"><collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision></link>
+  <link name="f"><collision><geometry><box size="0.01 0.01 0.04"/></geometry></collision></link>)";
+  gd::testing::WriteFile(dir.path() / "loop.urdf", R"(<robot name="loop">)" + links + R"(
+  <joint name="j0" type="revolute"><parent link="base"/><child link="f"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j1" type="revolute"><parent link="f"/><child link="f"/><axis xyz="1 0 0"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/></joint>
+</robot>)");
+  try {
+    LoadHand((dir.path() / "loop.urdf").string());
+    FAIL() << "a joint from a link to itself was accepted";
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("loop.urdf: joint 'j1': its parent and child are both "
+                                         "link 'f'"),
+              std::string::npos)
+        << e.what();
+  }
+  // Malformed XML in a URDF: the line is named.
+  gd::testing::WriteFile(dir.path() / "cut.urdf", "<robot name=\"cut\">\n" + links + "\n<joint>\n");
+  try {
+    LoadHand((dir.path() / "cut.urdf").string());
+    FAIL() << "a cut URDF was accepted";
+  } catch (const gd::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cut.urdf: line "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("malformed XML"), std::string::npos) << e.what();
+  }
 }
 
 TEST(HandModelTest, JointsFromNamedUsesAliases) {

@@ -229,6 +229,12 @@ TEST(ParseRatingsCsv, MissingColumnsAndEmptyFiles) {
   EXPECT_TRUE(parsed.errors.empty());
   ASSERT_EQ(parsed.ratings.size(), 1u);
   EXPECT_EQ(parsed.ratings[0].rater, "r2");
+  // Saved by a spreadsheet: a UTF-8 byte-order mark before the header.
+  const auto bom = ParseRatingsCsv(
+      "\xEF\xBB\xBFrater,item,intent,part_correct\r\nr1,aaaa0001,4,yes\r\n", "d.csv", SmallKey());
+  EXPECT_TRUE(bom.errors.empty()) << bom.errors.front();
+  ASSERT_EQ(bom.ratings.size(), 1u);
+  EXPECT_EQ(bom.ratings[0].rater, "r1");
 }
 
 TEST(IngestSurvey, IntentMeansAndHumanPiaAsComputedByHand) {
