@@ -12,9 +12,19 @@ endif()
 option(GD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(GD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+# libFuzzer targets for the readers of outside bytes (fuzz/, scripts/fuzz.sh):
+# a build of its own, with clang, of the readers' module and the targets only.
+option(GD_FUZZ "Build the libFuzzer targets (clang) instead of the project" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
-if(GD_SANITIZE)
+if(GD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "GD_FUZZ needs clang (CXX=clang++), found ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+elseif(GD_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -61,6 +71,10 @@ set(GD_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH
 
 # Module order, one way: assets -> (retarget, metrics, render) -> results -> harness.
 add_subdirectory(assets)
+if(GD_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(retarget)
 add_subdirectory(metrics)
 add_subdirectory(render)

@@ -38,18 +38,22 @@ struct CameraIntrinsics {
   double cx = 0, cy = 0;      // pixels
 };
 
+// MANO (HaMeR's parameterisation: rotation matrices relative to the flat hand).
+// Outside DemoFrame so that std::optional<DemoFrame::Mano> sees a complete
+// type with its initialisers (clang insists).
+struct ManoFrame {
+  Eigen::Matrix3d global_orient = Eigen::Matrix3d::Identity();
+  std::array<Eigen::Matrix3d, 15> hand_pose{};
+  Eigen::Matrix<double, 10, 1> betas = Eigen::Matrix<double, 10, 1>::Zero();
+  Eigen::Matrix<double, 3, 778> vertices_C = Eigen::Matrix<double, 3, 778>::Zero();
+};
+
 struct DemoFrame {
   Eigen::Isometry3d X_CW = Eigen::Isometry3d::Identity();
   std::array<Eigen::Vector3d, 21> keypoints_C{};  // OpenPose order
   bool hand_valid = true;
   std::optional<Eigen::Isometry3d> X_CO;
-  // MANO (HaMeR's parameterisation: rotation matrices relative to the flat hand).
-  struct Mano {
-    Eigen::Matrix3d global_orient = Eigen::Matrix3d::Identity();
-    std::array<Eigen::Matrix3d, 15> hand_pose{};
-    Eigen::Matrix<double, 10, 1> betas = Eigen::Matrix<double, 10, 1>::Zero();
-    Eigen::Matrix<double, 3, 778> vertices_C = Eigen::Matrix<double, 3, 778>::Zero();
-  };
+  using Mano = ManoFrame;
   std::optional<Mano> mano;
 };
 

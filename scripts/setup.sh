@@ -13,6 +13,7 @@ packages=(
   libtinyxml2-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libsqlite3-dev libtbb-dev libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
+  clang libclang-rt-14-dev
   chromium
 )
 # The survey's browser test drives Chromium from Node (playwright-core, which

@@ -87,7 +87,7 @@ TEST(DemoGenerationTest, ImportsTheModelsOutputsIntoAVerifiedBundle) {
   const gd::harness::DemoGenerationSpec spec =
       gd::harness::ReadDemoGenerationSpec(dir.path() / "providers.yaml");
   const gd::harness::VerifiedResult result = gd::harness::GenerateDemo(
-      spec, {"mini-mug", "drink", "handle", "Pick up the mug to drink from it."},
+      spec, {"mini-mug", "drink", "handle", "Pick up the mug to drink from it.", {}},
       dir.path() / "cache");
   ASSERT_TRUE(result.accepted()) << result.reason;
   EXPECT_TRUE(gd::assets::CheckDemoBundle(result.out()).ok());
