@@ -17,7 +17,7 @@ std::vector<double> CloseAtPose(const assets::HandModel& hand, const BenchmarkOb
                                               ? std::vector<std::string>(pieces.size(), "object")
                                               : object.piece_labels;
   const assets::ObjectTask* t = object.FindTask(task);
-  return CloseHandAt(hand, {pieces, labels, t ? t->part : labels.front()}, X_WR);
+  return CloseHandAt(hand, {pieces, labels, t ? t->part : labels.front(), std::nullopt}, X_WR);
 }
 
 results::TrialStatus StatusOf(const metrics::SuccessResult& result) {

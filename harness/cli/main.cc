@@ -591,7 +591,7 @@ int main(int argc, char** argv) {
 
   try {
     ParseShard(shard, run_options);
-    if (run->parsed() || eval->parsed()) InstallStopHandlers();
+    if (run->parsed() || eval->parsed() || demo_generate->parsed()) InstallStopHandlers();
     if (run->parsed()) {
       return Run(gd::harness::LoadSuite(suite_path, overrides), run_options, columns);
     }
