@@ -13,7 +13,7 @@ option(GD_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(GD_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(GD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # libFuzzer targets for the readers of outside bytes (fuzz/, scripts/fuzz.sh):
-# a build of its own, with clang, of the readers' module and the targets only.
+# a build of its own, with clang, of the readers' modules and the targets only.
 option(GD_FUZZ "Build the libFuzzer targets (clang) instead of the project" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
@@ -71,14 +71,16 @@ set(GD_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH
 
 # Module order, one way: assets -> (retarget, metrics, render) -> results -> harness.
 add_subdirectory(assets)
+add_subdirectory(metrics)
+add_subdirectory(results)
 if(GD_FUZZ)
+  # The suite YAML's reader lives in harness, which needs every module: a
+  # sanitized build of all of it would double CI's time.
   add_subdirectory(fuzz)
   return()
 endif()
 add_subdirectory(retarget)
-add_subdirectory(metrics)
 add_subdirectory(render)
-add_subdirectory(results)
 add_subdirectory(harness)
 add_subdirectory(benchmarks)
 

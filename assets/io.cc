@@ -49,4 +49,10 @@ nlohmann::json ReadJsonFile(const std::filesystem::path& path) {
   return j;
 }
 
+bool HasSchema(const nlohmann::json& j, int version) {
+  if (!j.is_object()) return false;
+  const auto schema = j.find("schema");
+  return schema != j.end() && schema->is_number() && *schema == version;
+}
+
 }  // namespace gd::assets

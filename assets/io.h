@@ -14,4 +14,8 @@ std::string ReadFileBytes(const std::filesystem::path& path);
 // nlohmann::json would silently take the last of).
 nlohmann::json ReadJsonFile(const std::filesystem::path& path);
 
+// Whether `j` is an object whose "schema" is the number `version`. (Not
+// j.value("schema", 0), which throws a type error on "schema": "1".)
+bool HasSchema(const nlohmann::json& j, int version);
+
 }  // namespace gd::assets

@@ -15,7 +15,7 @@ ObjectTasks ReadObjectTasks(const std::filesystem::path& path,
                             const std::vector<std::string>& parts) {
   const std::string file = path.string();
   const nlohmann::json j = ReadJsonFile(path);
-  if (!j.is_object() || j.value("schema", 0) != 1)
+  if (!HasSchema(j, 1))
     throw InputError(fmt::format("{}: key 'schema': expected 1", file));
   for (const auto& [key, value] : j.items()) {
     if (key != "schema" && key != "category" && key != "scale" && key != "tasks")

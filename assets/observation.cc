@@ -57,7 +57,7 @@ cv::Mat ReadPngOfSize(const std::filesystem::path& path, int flags, int type, in
 Observation ReadOneView(const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "observation.json";
   const nlohmann::json j = ReadJsonFile(file);
-  if (!j.is_object() || j.value("schema", 0) != 1)
+  if (!HasSchema(j, 1))
     throw InputError(fmt::format("{}: key 'schema': expected 1", file.string()));
   auto number = [&](const char* key) {
     if (!j.contains(key) || !j[key].is_number())
@@ -88,6 +88,9 @@ Observation ReadOneView(const std::filesystem::path& dir) {
         "{}: key 'X_WC': expected a rigid transform (orthonormal rotation, last row 0 0 0 1)",
         file.string()));
   out.X_WC.matrix() = X;
+  if (j.contains("perception") && !j["perception"].is_string())
+    throw InputError(fmt::format("{}: key 'perception': expected a string, found {}", file.string(),
+                                 j["perception"].dump()));
   out.perception = j.value("perception", "provided");
   out.source = "capture:" + dir.string();
   const int w = out.camera.width, h = out.camera.height;

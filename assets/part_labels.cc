@@ -20,7 +20,7 @@ bool KnownPer(const std::string& per) { return per == "piece" || per == "face" |
 PartLabels ReadPartLabels(const std::filesystem::path& path, const std::string& expected_per,
                           size_t expected_count) {
   const nlohmann::json j = ReadJsonFile(path);
-  if (!j.is_object() || j.value("schema", 0) != 1) {
+  if (!HasSchema(j, 1)) {
     throw InputError(fmt::format("{}: key 'schema': expected 1", path.string()));
   }
   if (!j.contains("per") || j["per"] != expected_per) {

@@ -230,7 +230,7 @@ std::map<std::string, std::map<std::string, std::string>> TaskGraspDataset::Task
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) return {};
   const nlohmann::json doc = ReadJsonFile(path);
-  if (!doc.is_object() || doc.value("schema", 0) != 1 || !doc.contains("objects") ||
+  if (!HasSchema(doc, 1) || !doc.contains("objects") ||
       !doc["objects"].is_object()) {
     throw InputError(fmt::format(
         "{}: expected {{\"schema\": 1, \"objects\": {{object: {{task: part}}}}}}", path.string()));

@@ -38,13 +38,24 @@ inline std::string_view Bytes(const uint8_t* data, size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
-// Runs `read`; gd::InputError is a reader's proper answer to bad bytes.
-template <typename F>
-void Expecting(F&& read) {
+// Runs `read`, swallowing each of the Errors.
+template <typename Error, typename... Rest, typename F>
+void Catching(F&& read) {
   try {
-    read();
-  } catch (const InputError&) {
+    if constexpr (sizeof...(Rest) == 0) {
+      read();
+    } else {
+      Catching<Rest...>(read);
+    }
+  } catch (const Error&) {
   }
+}
+
+// gd::InputError (and the Errors named, for readers outside assets) is a
+// reader's proper answer to bad bytes.
+template <typename... Errors, typename F>
+void Expecting(F&& read) {
+  Catching<InputError, Errors...>(read);
 }
 
 }  // namespace gd::fuzz

@@ -430,7 +430,9 @@ SurveyKey ParseSurveyKey(const std::string& text, const std::string& path) {
   auto bad = [&](const std::string& what) {
     return ResultsError(fmt::format("{}: not a survey key: {}", path, what));
   };
-  if (!key.is_object() || key.value("schema", 0) != 1) throw bad("expected {\"schema\": 1, ...}");
+  if (!key.is_object() || !key.contains("schema") || !key["schema"].is_number() ||
+      key["schema"] != 1)
+    throw bad("expected {\"schema\": 1, ...}");
   if (!key.contains("items") || !key["items"].is_object()) throw bad("no \"items\" object");
   if (!key.contains("raters") || !key["raters"].is_object()) throw bad("no \"raters\" object");
   SurveyKey parsed;

@@ -60,6 +60,12 @@ seed mesh_fuzz 00 "${obj[@]}"
 small() { [ "$(stat -c %s "$1")" -lt $max_len ]; }
 for f in "${stl[@]}"; do small "$f" && { printf '\x01'; cat "$f"; } >"$build/seeds/mesh_fuzz/stl_$(basename "$f")"; done
 for f in "${ply[@]}"; do small "$f" && { printf '\x02'; cat "$f"; } >"$build/seeds/mesh_fuzz/ply_$(basename "$f")"; done
+# Readers whose real files are all larger than max_len, or not shared, start
+# from the small real-format seeds committed in fuzz/corpus/<target>/seed_*.
+seed dexgraspnet_fuzz ""
+seed taskgrasp_fuzz ""
+seed predictions_fuzz ""
+seed ratings_fuzz ""
 seed urdf_fuzz 00 "${xml[@]}"
 for f in "${urdf[@]}"; do { printf '\x01'; cat "$f"; } >"$build/seeds/urdf_fuzz/urdf_$(basename "$f")"; done
 

@@ -120,6 +120,11 @@ TEST_F(TaskGraspReaderTest, ReadsTaskPartsAndNamesTheBadKey) {
   EXPECT_NE(error.find("task_parts.json: key 'objects.009_pan.pour': expected a part name"),
             std::string::npos)
       << error;
+  // A schema of the wrong JSON type is a bad schema, not a JSON type error.
+  WriteFile(root_ / "task_parts.json", R"({"schema": "1", "objects": {}})");
+  const std::string schema_error = InputErrorOf([&] { TaskGraspDataset(root_).TaskParts(); });
+  EXPECT_NE(schema_error.find("task_parts.json: expected {\"schema\": 1"), std::string::npos)
+      << schema_error;
 }
 
 TEST_F(TaskGraspReaderTest, LoadsGraspPoses) {

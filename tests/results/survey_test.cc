@@ -237,6 +237,27 @@ TEST(ParseRatingsCsv, MissingColumnsAndEmptyFiles) {
   EXPECT_EQ(bom.ratings[0].rater, "r1");
 }
 
+// A key whose fields have the wrong JSON types is refused as a key, naming
+// the file (found by ratings_fuzz: "schema": "1" escaped as a JSON type error).
+TEST(ParseSurveyKey, WrongTypesAreRefusedNamingTheFile) {
+  for (const char* text :
+       {R"({"schema": "1", "items": {}, "raters": {}})",
+        R"({"schema": 1, "items": {"i": {"trial_id": 3}}, "raters": {}})",
+        R"({"schema": 1, "items": {}, "raters": {"r": ["nope"]}})", "[1]", "not json"}) {
+    try {
+      gd::results::ParseSurveyKey(text, "survey_key.json");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const ResultsError& e) {
+      EXPECT_THAT(e.what(), ::testing::StartsWith("survey_key.json: not a survey key: ")) << text;
+    }
+  }
+  EXPECT_EQ(
+      gd::results::ParseSurveyKey(
+          R"({"schema": 1, "items": {"i": {"trial_id": "t"}}, "raters": {"r": ["i"]}})", "k.json")
+          .item_trials.at("i"),
+      "t");
+}
+
 TEST(IngestSurvey, IntentMeansAndHumanPiaAsComputedByHand) {
   ScratchDir root("survey-ingest");
   const fs::path dir = MakeRun(root);
