@@ -390,7 +390,9 @@ RunReport RunSuite(const Suite& given_suite, const RunOptions& options) {
                                    given_suite.hands[h].name, e.what()));
     }
   }
-  fs::create_directories(options.out);
+  if (std::error_code error; !fs::create_directories(options.out, error) && error)
+    throw std::runtime_error(
+        fmt::format("{}: cannot create the run folder: {}", options.out.string(), error.message()));
   const RunLock run_lock(options.out);
   // The hash is of the suite as given: generated inputs are a function of it.
   const std::string config_hash = ConfigHash(given_suite);

@@ -136,16 +136,43 @@ RunStore RunStore::Open(const std::filesystem::path& sqlite_path) {
   RunStore store(sqlite_path, raw);
   if (rc != SQLITE_OK) Fail(sqlite_path, raw, "opening");
   sqlite3_busy_timeout(raw, 10000);
+  // A damaged or foreign file is refused before anything is written to it:
+  // what it still holds is the user's to recover.
+  const auto refuse = [&](const std::string& what) {
+    return ResultsError(fmt::format(
+        "{}: {}; the file was left as it is (recover what it holds with `sqlite3 {} .recover`, "
+        "or run into another folder)",
+        sqlite_path.string(), what, sqlite_path.string()));
+  };
+  // The first value of a one-row PRAGMA; the first read of the header is
+  // where a file that is not a database (or a torn one) fails.
+  const auto pragma = [&](const char* sql) {
+    sqlite3_stmt* raw_stmt = nullptr;
+    const int prepared = sqlite3_prepare_v2(raw, sql, -1, &raw_stmt, nullptr);
+    const Statement stmt(raw_stmt);
+    if ((prepared == SQLITE_OK ? sqlite3_step(raw_stmt) : prepared) != SQLITE_ROW) {
+      const int code = sqlite3_errcode(raw) & 0xff;
+      if (code == SQLITE_NOTADB || code == SQLITE_CORRUPT)
+        throw refuse(fmt::format("not a readable results store ({})", sqlite3_errmsg(raw)));
+      Fail(sqlite_path, raw, std::string("running \"") + sql + "\"");
+    }
+    const auto* text = reinterpret_cast<const char*>(sqlite3_column_text(raw_stmt, 0));
+    return std::string(text ? text : "");
+  };
+  // quick_check walks every page (milliseconds for 10⁴ trials): a torn or
+  // overwritten page is found now, not halfway through a resumed run.
+  if (const std::string check = pragma("PRAGMA quick_check(1)"); check != "ok")
+    throw refuse(fmt::format("the results store is damaged (SQLite's quick_check: {})", check));
+  const int version = std::stoi(pragma("PRAGMA user_version"));
+  const bool has_tables = [&] {
+    Statement tables = Prepare(sqlite_path, raw, "SELECT count(*) FROM sqlite_master");
+    NextRow(sqlite_path, raw, tables.get());
+    return sqlite3_column_int(tables.get(), 0) > 0;
+  }();
+  if (version == 0 && has_tables)
+    throw refuse("a SQLite database that is not a results store (no schema version, other tables)");
   // FULL is the default for a rollback journal, but the crash guarantee rests on it.
   store.Exec("PRAGMA synchronous = FULL");
-
-  // The first read of the header: a file that is not a database fails here.
-  Statement version_stmt = Prepare(sqlite_path, raw, "PRAGMA user_version");
-  if (!NextRow(sqlite_path, raw, version_stmt.get())) {
-    Fail(sqlite_path, raw, "reading the schema version");
-  }
-  const int version = sqlite3_column_int(version_stmt.get(), 0);
-  version_stmt.reset();
   if (version == 0) {
     store.Exec("BEGIN IMMEDIATE");
     store.Exec(kCreateSchema);

@@ -60,8 +60,10 @@ namespace gd::results {
 class RunStore {
  public:
   // Opens the store, creating the file and the schema when missing. Throws
-  // ResultsError naming the path for a file that is not such a store (not a
-  // database, corrupt, a newer schema) or cannot be opened.
+  // ResultsError naming the path, having written nothing to the file, for a
+  // file that is not such a store (not a database, another program's
+  // database, a newer schema), a damaged one (SQLite's quick_check), or one
+  // that cannot be opened.
   static RunStore Open(const std::filesystem::path& sqlite_path);
 
   // Writes `records` in one transaction, replacing any stored trial with the

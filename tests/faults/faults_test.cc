@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 #include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -15,12 +16,16 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "results/run_dir.h"
 #include "results/run_store.h"
+#include "results/summary.h"
 #include "tests/support/test_support.h"
 
 namespace {
@@ -41,6 +46,16 @@ Outcome Gdbench(const fs::path& dir, const std::string& args, const std::string&
       fmt::format("cd '{}' && {} '{}' {} > '{}' 2>&1", dir.string(),
                   prefix.empty() ? "" : prefix + ";", GD_GDBENCH, args, log.string());
   const int status = std::system(fmt::format("/bin/sh -c \"{}\"", command).c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, gd::testing::ReadFile(log)};
+}
+
+// `script` (shell text) run by /bin/sh in `dir`, from a file, so that it
+// needs no quoting for a second shell.
+Outcome Shell(const fs::path& dir, const std::string& script) {
+  const fs::path log = dir / "shell.log";
+  gd::testing::WriteFile(dir / "command.sh", script + "\n");
+  const int status = std::system(
+      fmt::format("cd '{}' && /bin/sh command.sh > '{}' 2>&1", dir.string(), log.string()).c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, gd::testing::ReadFile(log)};
 }
 
@@ -172,6 +187,152 @@ TEST(FaultsTest, EvalTakesPathsWithQuotesAndBackslashes) {
                   (hand / "shadow_hand_wrist_free.xml").string(), (hand / "meshes").string()));
   EXPECT_EQ(outcome.exit_code, 0) << outcome.output;
   EXPECT_THAT(outcome.output, HasSubstr("3 trials in the suite"));
+}
+
+std::string SummaryWithoutTimings(const fs::path& dir) {
+  return gd::results::WithoutTimings(gd::results::SummarizeRun(dir)).dump(1);
+}
+
+// `gdbench run` started in `dir` with its output in gdbench.log; returns its pid.
+pid_t StartRun(const fs::path& dir, const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid != 0) return pid;
+  ::chdir(dir.c_str());
+  const int log = ::open("gdbench.log", O_WRONLY | O_CREAT | O_APPEND, 0644);
+  ::dup2(log, 1);
+  ::dup2(log, 2);
+  std::vector<char*> argv = {const_cast<char*>(GD_GDBENCH), const_cast<char*>("run")};
+  for (const std::string& arg : args) argv.push_back(const_cast<char*>(arg.c_str()));
+  argv.push_back(nullptr);
+  ::execv(GD_GDBENCH, argv.data());
+  ::_exit(127);
+}
+
+// SIGKILL ten times at random moments (start-up, mid-trial, mid-commit,
+// while writing the summary), then a run to the end: the same summary as an
+// unbroken run, every trial once, no journal left behind.
+TEST(FaultsTest, TenKillsAtRandomMomentsThenAResumeGiveTheUnbrokenRunsSummary) {
+  gd::testing::ScratchDir dir("faults_kill");
+  gd::testing::WriteFile(dir.path() / "s.yaml", kHeuristicSuite);
+  const std::vector<std::string> args = {"s.yaml", "--out", "out", "--no-progress"};
+  ASSERT_EQ(Gdbench(dir.path(), "run s.yaml --out whole --no-progress").exit_code, 0);
+
+  std::mt19937 random(16);
+  std::uniform_int_distribution<int> delay_ms(20, 1500);
+  std::vector<size_t> stored_after_kill;
+  for (int kill = 0; kill < 10; ++kill) {
+    const pid_t run = StartRun(dir.path(), args);
+    ASSERT_GT(run, 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms(random)));
+    ::kill(run, SIGKILL);
+    ::waitpid(run, nullptr, 0);
+    const fs::path store = dir.path() / "out/results.sqlite";
+    stored_after_kill.push_back(
+        fs::exists(store) ? gd::results::RunStore::Open(store).FinishedIds().size() : 0);
+  }
+  // The kills landed before the end: some trials were still to run.
+  EXPECT_LT(stored_after_kill.back(), 33u) << "every kill came after the run had finished";
+  EXPECT_TRUE(std::is_sorted(stored_after_kill.begin(), stored_after_kill.end()))
+      << "a kill lost stored trials";
+
+  const Outcome resumed = Gdbench(dir.path(), "run s.yaml --out out --no-progress");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, HasSubstr(fmt::format("{} already done", stored_after_kill.back())));
+  const auto records = gd::results::RunStore::Open(dir.path() / "out/results.sqlite").LoadAll();
+  std::set<std::string> ids;
+  for (const auto& r : records) ids.insert(r.trial_id);
+  EXPECT_EQ(records.size(), 33u);
+  EXPECT_EQ(ids.size(), 33u);
+  EXPECT_FALSE(fs::exists(dir.path() / "out/results.sqlite-journal"));
+  EXPECT_EQ(SummaryWithoutTimings(dir.path() / "whole"), SummaryWithoutTimings(dir.path() / "out"));
+}
+
+// A store that is not ours to write (random bytes, a torn file, an
+// overwritten page, another program's database) is refused with exit 2,
+// naming it and how to recover, and is not changed by a byte; `report`
+// refuses it too.
+TEST(FaultsTest, ADamagedOrForeignStoreIsRefusedAndLeftAsItIs) {
+  gd::testing::ScratchDir dir("faults_corrupt");
+  gd::testing::WriteFile(dir.path() / "s.yaml",
+                         "suite: s\nbenchmarks: [{name: mini, split: mini, objects: [mini-mug]}]\n"
+                         "hands: [allegro]\nmethods: [heuristic-palm-facing]\n");
+  ASSERT_EQ(Gdbench(dir.path(), "run s.yaml --out good --no-progress").exit_code, 0);
+  const std::string good = gd::testing::ReadFile(dir.path() / "good/results.sqlite");
+  ASSERT_GT(good.size(), 3 * 4096u);
+
+  std::string foreign_bytes;
+  {
+    const fs::path foreign = dir.path() / "foreign.sqlite";
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(foreign.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE notes (text TEXT)", nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+    foreign_bytes = gd::testing::ReadFile(foreign);
+  }
+  std::string random_bytes(5000, '\0');
+  std::mt19937 random(3);
+  for (char& c : random_bytes) c = static_cast<char>(random());
+  std::string overwritten_page = good;
+  overwritten_page.replace(4096, 16, std::string(16, '\0'));  // page 2: the trials table's root
+  struct Case {
+    std::string name, bytes, expected;
+  };
+  const Case cases[] = {
+      {"random", random_bytes, "not a readable results store (file is not a database)"},
+      {"torn", good.substr(0, 4096), "not a readable results store"},
+      {"page", overwritten_page, "the results store is damaged (SQLite's quick_check:"},
+      {"foreign", foreign_bytes, "a SQLite database that is not a results store"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    fs::create_directories(dir.path() / c.name);
+    const fs::path store = dir.path() / c.name / "results.sqlite";
+    gd::testing::WriteFile(store, c.bytes);
+    const Outcome run =
+        Gdbench(dir.path(), fmt::format("run s.yaml --out {} --no-progress", c.name));
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_THAT(run.output, HasSubstr(c.name + "/results.sqlite: " + c.expected));
+    EXPECT_THAT(run.output, HasSubstr("the file was left as it is"));
+    EXPECT_EQ(gd::testing::ReadFile(store), c.bytes) << "the store was written to";
+    const Outcome report = Gdbench(dir.path(), "report " + c.name);
+    EXPECT_EQ(report.exit_code, 2) << report.output;
+    EXPECT_THAT(report.output, HasSubstr(c.expected));
+    EXPECT_EQ(gd::testing::ReadFile(store), c.bytes);
+  }
+}
+
+// Read-only folders, made so with a read-only bind mount in a private mount
+// namespace (unshare), which also binds root, for whom permissions are no
+// bar: a run that cannot create its folder or take its lock exits 1 naming
+// the path and the system's reason; a finished run can still be reported.
+TEST(FaultsTest, AReadOnlyFolderStopsTheRunNamingThePathAndTheReason) {
+  gd::testing::ScratchDir dir("faults_readonly");
+  if (std::system("unshare -rm true > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "unshare -rm (a user and mount namespace) is not allowed on this machine";
+  gd::testing::WriteFile(dir.path() / "s.yaml",
+                         "suite: s\nbenchmarks: [{name: mini, split: mini, objects: [mini-mug]}]\n"
+                         "hands: [allegro]\nmethods: [heuristic-palm-facing]\n");
+  ASSERT_EQ(Gdbench(dir.path(), "run s.yaml --out done --no-progress").exit_code, 0);
+  fs::create_directories(dir.path() / "empty");
+  const std::string store_before = gd::testing::ReadFile(dir.path() / "done/results.sqlite");
+  const auto read_only = [&](const std::string& folder, const std::string& args) {
+    return Shell(dir.path(), fmt::format("exec unshare -rm /bin/sh -c \"mount --bind {0} {0} && "
+                                         "mount -o remount,bind,ro {0} && exec '{1}' {2}\"",
+                                         folder, GD_GDBENCH, args));
+  };
+  const Outcome no_folder = read_only("empty", "run s.yaml --out empty/out --no-progress");
+  EXPECT_EQ(no_folder.exit_code, 1) << no_folder.output;
+  EXPECT_THAT(no_folder.output,
+              HasSubstr("empty/out: cannot create the run folder: Read-only file system"));
+  const Outcome no_lock = read_only("done", "run s.yaml --out done --no-progress");
+  EXPECT_EQ(no_lock.exit_code, 1) << no_lock.output;
+  EXPECT_THAT(no_lock.output,
+              HasSubstr("done/run.lock: cannot open the run lock: Read-only file system"));
+  const Outcome report = read_only("done", "report done");
+  EXPECT_EQ(report.exit_code, 0) << report.output;
+  EXPECT_THAT(report.output, HasSubstr("heuristic-palm-facing"));
+  EXPECT_EQ(gd::testing::ReadFile(dir.path() / "done/results.sqlite"), store_before);
 }
 
 // Whether `pid` is a live process (a zombie waiting for its reaper is not).
