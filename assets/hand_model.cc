@@ -44,6 +44,25 @@ std::string PrintXml(const XMLDocument& doc) {
   return printer.CStr();
 }
 
+// For each line of `printed` (doc, printed), the line of the parsed text its
+// element came from; 0 where none did. The printed text is parsed again and
+// both trees walked together: the printer moves elements to new lines.
+std::vector<int> SourceLines(const XMLDocument& doc, const std::string& printed) {
+  XMLDocument reparsed;
+  reparsed.Parse(printed.c_str(), printed.size());
+  std::vector<int> lines(std::count(printed.begin(), printed.end(), '\n') + 1, 0);
+  const std::function<void(const XMLElement*, const XMLElement*)> walk = [&](const XMLElement* from,
+                                                                             const XMLElement* to) {
+    for (; from && to; from = from->NextSiblingElement(), to = to->NextSiblingElement()) {
+      const int line = to->GetLineNum();
+      if (line >= 1 && line <= static_cast<int>(lines.size())) lines[line - 1] = from->GetLineNum();
+      walk(from->FirstChildElement(), to->FirstChildElement());
+    }
+  };
+  walk(doc.RootElement(), reparsed.RootElement());
+  return lines;
+}
+
 void ParseXml(XMLDocument& doc, const std::string& text, const std::string& source) {
   if (doc.Parse(text.c_str(), text.size()) != tinyxml2::XML_SUCCESS) {
     throw InputError(
@@ -418,9 +437,16 @@ void PruneDanglingReferences(XMLElement* mujoco, std::vector<std::string>& notes
   }
 }
 
-std::string NormaliseMjcf(const std::string& text, const fs::path& path,
-                          const HandLoadOptions& options, FileTable& files,
-                          std::vector<std::string>& notes) {
+// The hand's MJCF as the scene takes it, with the source line of each of its
+// lines (HandModel::mjcf_source_lines).
+struct NormalisedMjcf {
+  std::string text;
+  std::vector<int> source_lines;
+};
+
+NormalisedMjcf NormaliseMjcf(const std::string& text, const fs::path& path,
+                             const HandLoadOptions& options, FileTable& files,
+                             std::vector<std::string>& notes) {
   XMLDocument doc;
   ParseXml(doc, text, path.string());
   XMLElement* mujoco = doc.RootElement();
@@ -520,7 +546,9 @@ std::string NormaliseMjcf(const std::string& text, const fs::path& path,
     e = next;
   }
   PruneDanglingReferences(mujoco, notes);
-  return PrintXml(doc);
+  std::string printed = PrintXml(doc);
+  std::vector<int> source_lines = SourceLines(doc, printed);
+  return {std::move(printed), std::move(source_lines)};
 }
 
 // ---------------------------------------------------------------------------
@@ -903,7 +931,9 @@ HandModel LoadHand(const std::string& name_or_path, const HandLoadOptions& optio
     if (name_or_path != builtin.name) continue;
     hand.name = builtin.name;
     hand.source = std::string("builtin:") + builtin.name;
-    hand.mjcf = NormaliseMjcf(builtin.mjcf, hand.source, options, files, hand.notes);
+    NormalisedMjcf mjcf = NormaliseMjcf(builtin.mjcf, hand.source, options, files, hand.notes);
+    hand.mjcf = std::move(mjcf.text);
+    hand.mjcf_source_lines = std::move(mjcf.source_lines);
     const SidecarSpec spec = ApplySidecar(builtin.sidecar_yaml, hand.source + ".gdhand.yaml", hand);
     CompleteFromModel(hand, spec, {});
     return hand;
@@ -922,8 +952,13 @@ HandModel LoadHand(const std::string& name_or_path, const HandLoadOptions& optio
   const std::string text = ReadFileBytes(path);
   const bool is_urdf =
       Lower(path.extension().string()) == ".urdf" || text.find("<robot") != std::string::npos;
-  hand.mjcf = is_urdf ? UrdfToMjcf(path, options, files, hand.notes)
-                      : NormaliseMjcf(text, path, options, files, hand.notes);
+  if (is_urdf) {
+    hand.mjcf = UrdfToMjcf(path, options, files, hand.notes);
+  } else {
+    NormalisedMjcf mjcf = NormaliseMjcf(text, path, options, files, hand.notes);
+    hand.mjcf = std::move(mjcf.text);
+    hand.mjcf_source_lines = std::move(mjcf.source_lines);
+  }
   SidecarSpec spec;
   if (fs::is_regular_file(SidecarPath(path), ec)) {
     spec = ApplySidecar(ReadFileBytes(SidecarPath(path)), SidecarPath(path).string(), hand);
@@ -936,7 +971,7 @@ HandModel LoadHand(const std::string& name_or_path, const HandLoadOptions& optio
 }
 
 ModelPtr CompileHandAlone(const HandModel& hand) {
-  return CompileMjcf(hand.mjcf, hand.files, hand.source);
+  return CompileMjcf(hand.mjcf, hand.files, hand.source, hand.mjcf_source_lines);
 }
 
 Eigen::Isometry3d RootPoseInFile(const HandModel& hand) {

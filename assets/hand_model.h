@@ -63,6 +63,10 @@ struct HandModel {
   // joint to the world. Meshes and textures are referenced by the keys of `files`.
   std::string mjcf;
   std::map<std::string, std::string> files;
+  // For an MJCF source: the line of `source` each line of `mjcf` came from
+  // (index = mjcf line - 1; 0 for what the loader wrote), so that MuJoCo's
+  // errors name the user's line. Empty for a URDF's conversion.
+  std::vector<int> mjcf_source_lines;
 
   std::string root_body;
   Eigen::Isometry3d X_RG = Eigen::Isometry3d::Identity();

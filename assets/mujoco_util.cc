@@ -4,6 +4,7 @@
 
 #include <cstring>
 #include <mutex>
+#include <regex>
 #include <utility>
 
 #include "assets/error.h"
@@ -27,6 +28,22 @@ struct VfsDeleter {
   }
 };
 
+// MuJoCo names an element's line as "line N" or "line = N" (2.2.2).
+std::string WithSourceLines(const std::string& message, const std::vector<int>& source_lines) {
+  static const std::regex kLine(R"(line( =)? (\d+))");
+  std::string out;
+  auto last = message.cbegin();
+  for (std::sregex_iterator it(message.begin(), message.end(), kLine), end; it != end; ++it) {
+    const size_t line = std::stoul((*it)[2].str());
+    out.append(last, (*it)[0].first);
+    out += line >= 1 && line <= source_lines.size() && source_lines[line - 1] > 0
+               ? fmt::format("line {}", source_lines[line - 1])
+               : it->str();
+    last = (*it)[0].second;
+  }
+  return out.append(last, message.cend());
+}
+
 }  // namespace
 
 void InstallMujocoHandlers() {
@@ -40,7 +57,7 @@ void InstallMujocoHandlers() {
 std::string TakeMujocoWarnings() { return std::exchange(tls_warnings, std::string()); }
 
 ModelPtr CompileMjcf(const std::string& xml, const std::map<std::string, std::string>& files,
-                     const std::string& source) {
+                     const std::string& source, const std::vector<int>& source_lines) {
   InstallMujocoHandlers();
   // mjVFS is about 2 MB in 2.2.2: never on the stack.
   std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
@@ -64,10 +81,12 @@ ModelPtr CompileMjcf(const std::string& xml, const std::map<std::string, std::st
   try {
     model = mj_loadXML(scene_name.c_str(), vfs.get(), error, sizeof(error));
   } catch (const MujocoError& e) {
-    throw InputError(fmt::format("{}: MuJoCo could not compile the model: {}", source, e.what()));
+    throw InputError(fmt::format("{}: MuJoCo could not compile the model: {}", source,
+                                 WithSourceLines(e.what(), source_lines)));
   }
   if (model == nullptr) {
-    throw InputError(fmt::format("{}: MuJoCo could not compile the model: {}", source, error));
+    throw InputError(fmt::format("{}: MuJoCo could not compile the model: {}", source,
+                                 WithSourceLines(error, source_lines)));
   }
   return ModelPtr(model);
 }

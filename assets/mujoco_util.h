@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace gd::assets {
 
@@ -35,9 +36,10 @@ std::string TakeMujocoWarnings();
 // Compiles an MJCF document from memory. `files` holds every file the document
 // refers to (meshes, textures), keyed by the name used in the document; MuJoCo
 // 2.2.2 looks them up path-stripped and lower-cased, so keys must be unique in
-// lower case. Throws gd::InputError with MuJoCo's message, prefixed by `source`.
+// lower case. Throws gd::InputError with MuJoCo's message, prefixed by `source`;
+// the message's "line N" becomes source_lines[N - 1] where that is known (> 0).
 ModelPtr CompileMjcf(const std::string& xml, const std::map<std::string, std::string>& files,
-                     const std::string& source);
+                     const std::string& source, const std::vector<int>& source_lines = {});
 
 // Ids by name; -1 when absent.
 int BodyId(const mjModel* m, const std::string& name);

@@ -1,5 +1,7 @@
 #include "assets/hand_model.h"
 
+#include <fmt/format.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -147,6 +149,34 @@ TEST(HandModelTest, BadHandFilesAreErrorsNamingTheFile) {
     FAIL();
   } catch (const gd::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("broken.xml"), std::string::npos) << e.what();
+  }
+  // MuJoCo's errors name the line in the user's file, not in the document
+  // the loader rewrote (which gains a <compiler> line and moves elements).
+  static constexpr char hand_lines[] =
+      "<mujoco model='lines'>\n"
+      "  <worldbody>\n"
+      "    <body name='palm'>\n"
+      "      <geom type='box' size='0.05 0.05 0.01'/>\n"
+      "      <body name='finger' pos='0 0 0.05'>\n"
+      "        <joint name='j1' type='hinge' axis='1 0 0' range='0 1' {}/>\n"
+      "        <geom type='capsule' size='0.01' fromto='0 0 0 0 0 0.05' {}/>\n"
+      "      </body>\n"
+      "    </body>\n"
+      "  </worldbody>\n"
+      "</mujoco>\n";
+  const std::pair<std::string, std::string> line_cases[] = {
+      {fmt::format(hand_lines, "ref='abc'", ""), "Element 'joint', line 6\n"},
+      {fmt::format(hand_lines, "", "material='nosuch'"), "line 7, column"},
+  };
+  for (const auto& [text, expected] : line_cases) {
+    gd::testing::WriteFile(dir.path() / "lines.xml", text);
+    try {
+      LoadHand((dir.path() / "lines.xml").string());
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const gd::InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("lines.xml: MuJoCo could not compile the model"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(expected));
+    }
   }
   gd::testing::WriteFile(
       dir.path() / "two_roots.xml",
