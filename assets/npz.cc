@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <zip.h>
 
+#include <algorithm>
 #include <memory>
 
 #include "assets/error.h"
@@ -53,6 +54,22 @@ std::string ReadMember(zip_t* archive, zip_uint64_t index, const std::filesystem
   if (zip_stat_index(archive, index, 0, &stat) != 0 || !(stat.valid & ZIP_STAT_SIZE)) {
     throw InputError(
         fmt::format("{}: member '{}': no size: {}", path.string(), member, zip_strerror(archive)));
+  }
+  // The declared size is allocated below: it must be one the member's
+  // compressed bytes can hold (deflate expands at most 1032:1) and under the
+  // ceiling, so that a lying directory cannot ask for terabytes.
+  const bool has_comp_size = stat.valid & ZIP_STAT_COMP_SIZE;
+  zip_uint64_t most = kMaxNpzMemberBytes;
+  if (has_comp_size) {
+    const bool stored = (stat.valid & ZIP_STAT_COMP_METHOD) && stat.comp_method == ZIP_CM_STORE;
+    most = std::min<zip_uint64_t>(most, stored ? stat.comp_size : 1032 * stat.comp_size + 1024);
+  }
+  if (stat.size > most) {
+    throw InputError(fmt::format(
+        "{}: member '{}': declares {} bytes; expected at most {} (from {} compressed bytes and "
+        "the ceiling of {} per member)",
+        path.string(), member, stat.size, most,
+        has_comp_size ? std::to_string(stat.comp_size) : "unknown", kMaxNpzMemberBytes));
   }
   std::unique_ptr<zip_file_t, FileCloser> file(zip_fopen_index(archive, index, 0));
   if (!file) {

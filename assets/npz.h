@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -15,8 +16,13 @@ namespace gd::assets {
 // read here, through libzip). Video-Depth-Anything writes its depths so
 // (key "depths", float32 T×H×W).
 //
+// The most bytes one member may hold once inflated: 4 GiB (a 600-frame
+// float32 depth video at 1280×720 is 2.2 GB).
+inline constexpr uint64_t kMaxNpzMemberBytes = uint64_t{4} << 30;
+
 // Every array, by key (the member name without ".npy"). Throws
-// gd::InputError naming the file, and the member where one is malformed.
+// gd::InputError naming the file, and the member where one is malformed or
+// declares more bytes than its compressed size can hold or the ceiling allows.
 std::map<std::string, NdArray> ReadNpz(const std::filesystem::path& path);
 
 // One array; the InputError for a missing key lists the keys there are.

@@ -73,6 +73,23 @@ TEST(NpzTest, ErrorsNameTheFileAndMember) {
       << error;
   error = InputErrorOf([&] { gd::assets::ReadNpz(path); });
   EXPECT_NE(error.find("d.npz: member 'bad.npy'"), std::string::npos) << error;
+  // A directory that declares more than the member's bytes can inflate to
+  // is refused before the declared size is allocated.
+  for (const bool compress : {false, true}) {
+    const auto lying = dir.path() / (compress ? "lying_deflated.npz" : "lying_stored.npz");
+    gd::assets::WriteNpz(lying, {{"depths", NpyF8("(64,)", std::vector<double>(64, 1.5))}},
+                         compress);
+    std::string bytes = gd::testing::ReadFile(lying);
+    const size_t central = bytes.find("PK\x01\x02");
+    ASSERT_NE(central, std::string::npos);
+    bytes.replace(central + 24, 4, "\xff\xff\xff\x7f");  // uncompressed size: 2³¹ - 1
+    gd::testing::WriteFile(lying, bytes);
+    error = InputErrorOf([&] { gd::assets::ReadNpz(lying); });
+    EXPECT_NE(error.find(lying.filename().string() +
+                         ": member 'depths.npy': declares 2147483647 bytes; expected at most "),
+              std::string::npos)
+        << error;
+  }
   gd::testing::WriteFile(dir.path() / "plain.npz", "PK but not really a zip");
   error = InputErrorOf([&] { gd::assets::ReadNpz(dir.path() / "plain.npz"); });
   EXPECT_NE(error.find("plain.npz: cannot open as an .npz (zip) archive"), std::string::npos)
