@@ -5,6 +5,7 @@
 
 #include <set>
 #include <string>
+#include <type_traits>
 
 #include "assets/error.h"
 
@@ -35,6 +36,21 @@ T YamlAs(const YAML::Node& node, const std::string& source, const std::string& k
   } catch (const YAML::Exception&) {
     FailAtKey(source, node, key, fmt::format("expected {}, found '{}'", expected, YamlText(node)));
   }
+}
+
+// `node` as a number in [min, max] (`unit` names its unit in messages, e.g.
+// "m"); a non-number, NaN, infinity or a value outside fails naming the range.
+// Every numeric suite key reads through this, so its range is in its message.
+template <typename T>
+T YamlNumberIn(const YAML::Node& node, const std::string& source, const std::string& key, T min,
+               T max, const char* unit = "") {
+  const std::string range =
+      fmt::format("{} in [{}, {}]{}{}", std::is_integral_v<T> ? "an integer" : "a number", min, max,
+                  *unit ? " " : "", unit);
+  const T value = YamlAs<T>(node, source, key, range.c_str());
+  if (!(value >= min && value <= max))
+    FailAtKey(source, node, key, fmt::format("expected {}, found {}", range, YamlText(node)));
+  return value;
 }
 
 // `map` is a mapping whose keys are all in `known`, each once; `where` is its key path.

@@ -38,16 +38,10 @@ DemoGenerationSpec ReadDemoGenerationSpec(const std::filesystem::path& path) {
     throw InputError(
         fmt::format("{}: key 'depth': needs 'hands' (the steps are imported together)", source));
   }
-  auto positive = [&](const char* key, int& field) {
-    if (!root[key]) return;
-    field = assets::YamlAs<int>(root[key], source, key, "an integer >= 1");
-    if (field < 1) {
-      assets::FailAtKey(source, root[key], key,
-                        fmt::format("expected an integer >= 1, found '{}'", field));
-    }
-  };
-  positive("max_tries", spec.max_tries);
-  positive("key_frames", spec.key_frames);
+  if (root["max_tries"])
+    spec.max_tries = assets::YamlNumberIn(root["max_tries"], source, "max_tries", 1, 100);
+  if (root["key_frames"])
+    spec.key_frames = assets::YamlNumberIn(root["key_frames"], source, "key_frames", 1, 1000);
   return spec;
 }
 

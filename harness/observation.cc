@@ -83,15 +83,16 @@ ObservationOptions ParseObservationOptions(const YAML::Node& node, const std::st
       if (noise["model"])
         options.noise.model =
             YamlAs<std::string>(noise["model"], source, where_noise + ".model", "a noise model");
-      auto field = [&](const char* name, double& value) {
+      auto field = [&](const char* name, double& value, double min, double max, const char* unit) {
         if (noise[name])
-          value = YamlAs<double>(noise[name], source, where_noise + "." + name, "a number");
+          value =
+              assets::YamlNumberIn(noise[name], source, where_noise + "." + name, min, max, unit);
       };
-      field("relative_sigma", options.noise.relative_sigma);
-      field("baseline", options.noise.baseline);
-      field("disparity_step", options.noise.disparity_step);
-      field("edge_jump", options.noise.edge_jump);
-      field("edge_dropout", options.noise.edge_dropout);
+      field("relative_sigma", options.noise.relative_sigma, 0, 1, "");
+      field("baseline", options.noise.baseline, 1e-3, 1, "m");
+      field("disparity_step", options.noise.disparity_step, 0, 10, "px");
+      field("edge_jump", options.noise.edge_jump, 1e-4, 1, "m");
+      field("edge_dropout", options.noise.edge_dropout, 0, 1, "");
     }
     try {  // the model's own checks, reported at the key
       assets::CameraIntrinsics tiny{1, 1, 1, 1, 0, 0};

@@ -331,16 +331,10 @@ ProviderSpec ParseProviderSpec(const YAML::Node& node, const std::string& source
     assets::FailAtKey(source, command, command_key, "the command is empty");
   if (node["timeout_s"]) {
     spec.timeout_s =
-        assets::YamlAs<double>(node["timeout_s"], source, key + ".timeout_s", "seconds");
-    if (!(spec.timeout_s > 0))
-      assets::FailAtKey(source, node["timeout_s"], key + ".timeout_s",
-                        fmt::format("expected more than 0 s, found {}", spec.timeout_s));
+        assets::YamlNumberIn(node["timeout_s"], source, key + ".timeout_s", 0.001, 86400.0, "s");
   }
   if (node["retries"]) {
-    spec.retries = assets::YamlAs<int>(node["retries"], source, key + ".retries", "an integer");
-    if (spec.retries < 0)
-      assets::FailAtKey(source, node["retries"], key + ".retries",
-                        fmt::format("expected 0 or more, found {}", spec.retries));
+    spec.retries = assets::YamlNumberIn(node["retries"], source, key + ".retries", 0, 100);
   }
   if (node["env"])
     spec.env = assets::YamlAs<std::map<std::string, std::string>>(node["env"], source, key + ".env",

@@ -41,6 +41,11 @@ class SuiteNode {
     if (!Has(key)) Fail(key, fmt::format("missing: expected {}", expected));
     return assets::YamlAs<T>(node_[key], source_, Key(key), expected);
   }
+  // A number in [min, max] (assets::YamlNumberIn).
+  template <typename T>
+  T GetNumberIn(const std::string& key, T min, T max, const char* unit = "") const {
+    return assets::YamlNumberIn<T>(node_[key], source_, Key(key), min, max, unit);
+  }
   // A path, resolved against the suite file's folder.
   std::filesystem::path Path(const std::string& key) const;
   SuiteNode Child(const std::string& key) const {

@@ -271,8 +271,7 @@ Suite ParseSuiteRoot(const YAML::Node& root, const std::string& source, const fs
   suite.source = source;
   suite.name = root["suite"] ? YamlAs<std::string>(root["suite"], source, "suite", "a name")
                              : fs::path(source).stem().string();
-  if (root["seeds"]) suite.seeds = YamlAs<int>(root["seeds"], source, "seeds", "an integer");
-  if (suite.seeds < 1) FailAtKey(source, root["seeds"], "seeds", "expected at least 1");
+  if (root["seeds"]) suite.seeds = assets::YamlNumberIn(root["seeds"], source, "seeds", 1, 1000);
 
   if (!root["benchmarks"] || !root["benchmarks"].IsSequence() || root["benchmarks"].size() == 0) {
     FailAtKey(source, root, "benchmarks", "expected a list of benchmarks");
@@ -298,12 +297,8 @@ Suite ParseSuiteRoot(const YAML::Node& root, const std::string& source, const fs
     spec.split = b["split"] ? entry.Get<std::string>("split", "a name") : spec.name;
     if (b["objects"])
       spec.objects = entry.Get<std::vector<std::string>>("objects", "a list of codes");
-    if (b["grasps_per_object"]) {
-      spec.grasps_per_object = entry.Get<int>("grasps_per_object", "an integer");
-      if (spec.grasps_per_object < 0)
-        entry.Fail("grasps_per_object", fmt::format("expected >= 0 (0: every record), found {}",
-                                                    spec.grasps_per_object));
-    }
+    if (b["grasps_per_object"])  // 0: every record
+      spec.grasps_per_object = entry.GetNumberIn("grasps_per_object", 0, 100000);
     if (b["hands"])
       spec.hands = entry.Get<std::vector<std::string>>("hands", "a list of hand names");
     if (b["methods"])
@@ -380,7 +375,7 @@ Suite ParseSuiteRoot(const YAML::Node& root, const std::string& source, const fs
       std::set<std::string> known{"name", "variant", "palm_backoff"};
       known.insert(kind->keys.begin(), kind->keys.end());
       CheckYamlKeys(m, known, source, entry.where());
-      if (m["palm_backoff"]) spec.palm_backoff = entry.Get<double>("palm_backoff", "metres");
+      if (m["palm_backoff"]) spec.palm_backoff = entry.GetNumberIn("palm_backoff", -0.1, 0.1, "m");
     }
     spec.method = kind->make(entry);
     spec.variant = entry.Has("variant") ? entry.Get<std::string>("variant", "a name")

@@ -104,7 +104,7 @@ std::shared_ptr<const Method> Make(const SuiteNode& entry) {
   DemoSource demos;
   PipelineSwitches pipeline;
   if (entry.Has("demos")) demos = ParseDemoSource(entry);
-  if (entry.Has("demo_strength")) demos.strength = entry.Get<double>("demo_strength", "a number");
+  if (entry.Has("demo_strength")) demos.strength = entry.GetNumberIn("demo_strength", 0.0, 10.0);
   if (entry.Has("pipeline")) pipeline = ParsePipeline(entry.Child("pipeline"));
   return std::make_shared<GraspDreamerMethod>(std::move(demos), std::move(pipeline));
 }

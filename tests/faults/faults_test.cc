@@ -142,6 +142,19 @@ TEST(FaultsTest, ConfigurationMistakesExitTwoNamingTheKey) {
        "", "key 'methods.0.demos': "},
       {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\n", "hands.0.kp=-3",
        "override 'hands.0.kp=-3' (command line): key 'hands.0.kp': expected a number in (0, 1e6]"},
+      {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\nseeds: 0\n", "",
+       "s.yaml: line 5: key 'seeds': expected an integer in [1, 1000], found 0"},
+      {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\n", "seeds=5000",
+       "override 'seeds=5000' (command line): key 'seeds': expected an integer in [1, 1000], "
+       "found 5000"},
+      {mini + "hands: [allegro]\nmethods: [{name: heuristic-palm-facing, palm_backoff: 5}]\n", "",
+       "s.yaml: line 4: key 'methods.0.palm_backoff': expected a number in [-0.1, 0.1] m, "
+       "found 5"},
+      {mini + "hands: [allegro]\nmethods: [{name: graspdreamer, demo_strength: .nan}]\n", "",
+       "key 'methods.0.demo_strength': expected a number in [0, 10], found .nan"},
+      {"benchmarks: [{name: mini, split: mini, grasps_per_object: -1}]\nhands: [allegro]\n"
+       "methods: [heuristic-palm-facing]\n",
+       "", "key 'benchmarks.0.grasps_per_object': expected an integer in [0, 100000], found -1"},
       {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\n", "--shard 0/2/3",
        "--shard: expected I/N (e.g. 0/4), found '0/2/3'"},
       {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\n", "--shard 1x/2",

@@ -95,9 +95,17 @@ TEST(ProviderSpecTest, ErrorsNameTheFileLineAndKey) {
             "suite.yaml: line 2: key 'providers.video.timeot_s': unknown key (known: cache, "
             "command, env, retries, timeout_s)");
   EXPECT_EQ(error("command: [a]\ntimeout_s: 0\n"),
-            "suite.yaml: line 2: key 'providers.video.timeout_s': expected more than 0 s, found 0");
+            "suite.yaml: line 2: key 'providers.video.timeout_s': expected a number in [0.001, "
+            "86400] s, found 0");
   EXPECT_EQ(error("command: [a]\nretries: many\n"),
-            "suite.yaml: line 2: key 'providers.video.retries': expected an integer, found 'many'");
+            "suite.yaml: line 2: key 'providers.video.retries': expected an integer in [0, 100], "
+            "found 'many'");
+  EXPECT_EQ(error("command: [a]\nretries: 1000000\n"),
+            "suite.yaml: line 2: key 'providers.video.retries': expected an integer in [0, 100], "
+            "found 1000000");
+  EXPECT_EQ(error("command: [a]\ntimeout_s: .inf\n"),
+            "suite.yaml: line 2: key 'providers.video.timeout_s': expected a number in [0.001, "
+            "86400] s, found .inf");
   EXPECT_EQ(error("command: []\n"),
             "suite.yaml: line 1: key 'providers.video.command': the command is empty");
   EXPECT_EQ(error("command: ''\n"),
