@@ -2,8 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <map>
+#include <stdexcept>
 #include <utility>
 
 #include "results/error.h"
@@ -28,16 +31,22 @@ bool SameResult(TrialRecord a, TrialRecord b) {
 void WriteAtomically(const std::filesystem::path& path, const std::string& text) {
   std::filesystem::create_directories(path.parent_path());
   const std::filesystem::path tmp = path.string() + ".tmp";
+  // A write that fails is the system's fault, not the input's: runtime_error
+  // (exit 1), with the system's reason.
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.close();
-    if (!out) throw ResultsError("cannot write " + tmp.string());
+    if (!out) {
+      throw std::runtime_error(fmt::format("{}: cannot write: {}", tmp.string(),
+                                           errno ? std::strerror(errno) : "unknown error"));
+    }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
-    throw ResultsError(
+    throw std::runtime_error(
         fmt::format("cannot rename {} to {}: {}", tmp.string(), path.string(), ec.message()));
   }
 }

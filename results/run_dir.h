@@ -16,7 +16,8 @@ namespace gd::results {
 inline constexpr char kStoreFileName[] = "results.sqlite";
 
 // Writes `text` to `path` (creating its folder) through a temporary file
-// renamed over it, so a reader sees the old file or the new, whole.
+// renamed over it, so a reader sees the old file or the new, whole. Throws
+// std::runtime_error with the system's reason when it cannot.
 void WriteAtomically(const std::filesystem::path& path, const std::string& text);
 
 // DIR/results.sqlite; unlike RunStore::Open, does not create a store where

@@ -348,6 +348,28 @@ TEST(FaultsTest, AReadOnlyFolderStopsTheRunNamingThePathAndTheReason) {
   EXPECT_EQ(gd::testing::ReadFile(dir.path() / "done/results.sqlite"), store_before);
 }
 
+// A file the run cannot write (here its summary's temporary file is a
+// folder) is the system's failure, exit 1 with the system's reason, not bad
+// input; the trials stay stored and a rerun finishes the summary.
+TEST(FaultsTest, AnOutputFileThatCannotBeWrittenExitsOneWithTheReason) {
+  gd::testing::ScratchDir dir("faults_write");
+  gd::testing::WriteFile(dir.path() / "s.yaml",
+                         "suite: s\nbenchmarks: [{name: mini, split: mini, objects: [mini-mug]}]\n"
+                         "hands: [allegro]\nmethods: [heuristic-palm-facing]\n");
+  fs::create_directories(dir.path() / "out/summary.json.tmp");
+  const Outcome blocked = Gdbench(dir.path(), "run s.yaml --out out --no-progress");
+  EXPECT_EQ(blocked.exit_code, 1) << blocked.output;
+  EXPECT_THAT(blocked.output, HasSubstr("out/summary.json.tmp: cannot write: Is a directory"));
+  const size_t stored =
+      gd::results::RunStore::Open(dir.path() / "out/results.sqlite").LoadAll().size();
+  EXPECT_GT(stored, 0u);
+  fs::remove(dir.path() / "out/summary.json.tmp");
+  const Outcome rerun = Gdbench(dir.path(), "run s.yaml --out out --no-progress");
+  EXPECT_EQ(rerun.exit_code, 0) << rerun.output;
+  EXPECT_THAT(rerun.output, HasSubstr(fmt::format("{} already done", stored)));
+  EXPECT_TRUE(fs::exists(dir.path() / "out/summary.json"));
+}
+
 // Whether `pid` is a live process (a zombie waiting for its reaper is not).
 bool Alive(pid_t pid) {
   std::ifstream stat(fmt::format("/proc/{}/stat", pid));
