@@ -72,15 +72,14 @@ set(GD_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared CACHE PATH
 # Module order, one way: assets -> (retarget, metrics, render) -> results -> harness.
 add_subdirectory(assets)
 add_subdirectory(metrics)
+add_subdirectory(render)
 add_subdirectory(results)
 if(GD_FUZZ)
-  # The suite YAML's reader lives in harness, which needs every module: a
-  # sanitized build of all of it would double CI's time.
+  # The suite reader's part of harness is compiled into its target there.
   add_subdirectory(fuzz)
   return()
 endif()
 add_subdirectory(retarget)
-add_subdirectory(render)
 add_subdirectory(harness)
 add_subdirectory(benchmarks)
 

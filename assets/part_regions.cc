@@ -121,7 +121,8 @@ class RegionsParser {
            fmt::format("expected one region, a mapping with one of {}, found '{}'",
                        fmt::join(kTypes, ", "), Dump(node)));
     }
-    const std::string type = node.begin()->first.as<std::string>();
+    const std::string type =
+        node.begin()->first.IsScalar() ? node.begin()->first.Scalar() : Dump(node.begin()->first);
     const YAML::Node body = node.begin()->second;
     const std::string at = path + "." + type;
     if (!kTypes.count(type)) {

@@ -32,7 +32,11 @@ void CheckYamlKeys(const YAML::Node& map, const std::set<std::string>& known,
     FailAtKey(source, map, where, fmt::format("expected a mapping, found '{}'", YamlText(map)));
   std::set<std::string> seen;
   for (const auto& entry : map) {
-    const std::string key = entry.first.as<std::string>();
+    // YAML allows any node as a key ("? [a, b]: 1"); names are scalars.
+    if (!entry.first.IsScalar())
+      FailAtKey(source, entry.first, where,
+                fmt::format("expected names as keys, found the key '{}'", YamlText(entry.first)));
+    const std::string key = entry.first.Scalar();
     // yaml-cpp keeps both entries of a repeated key and reads the first.
     if (!seen.insert(key).second) {
       FailAtKey(source, entry.first, where.empty() ? key : where + "." + key,

@@ -23,8 +23,12 @@ if ! command -v clang++ >/dev/null; then
   exit 1
 fi
 build=$root/build-fuzz
+# -O1 with line tables, as libFuzzer's documentation builds targets: fast to
+# compile (CI builds this beside the tests), traces with lines, asserts kept.
 cmake -S "$root" -B "$build" -DGD_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGD_BUILD_TESTS=OFF -DGD_BUILD_BENCHMARKS=OFF >/dev/null
+  -DCMAKE_BUILD_TYPE=Fuzz -DCMAKE_C_FLAGS_FUZZ="-O1 -gline-tables-only" \
+  -DCMAKE_CXX_FLAGS_FUZZ="-O1 -gline-tables-only" \
+  -DGD_BUILD_TESTS=OFF -DGD_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$build" -j "${GD_JOBS:-2}" >/dev/null
 
 # Seeds: real files of each reader's kind (at most 20, each under 32 kB, as
@@ -62,6 +66,7 @@ for f in "${stl[@]}"; do small "$f" && { printf '\x01'; cat "$f"; } >"$build/see
 for f in "${ply[@]}"; do small "$f" && { printf '\x02'; cat "$f"; } >"$build/seeds/mesh_fuzz/ply_$(basename "$f")"; done
 # Readers whose real files are all larger than max_len, or not shared, start
 # from the small real-format seeds committed in fuzz/corpus/<target>/seed_*.
+seed suite_fuzz "" "$root"/benchmarks/*.yaml "$root"/benchmarks/paper/*.yaml
 seed dexgraspnet_fuzz ""
 seed taskgrasp_fuzz ""
 seed predictions_fuzz ""

@@ -18,5 +18,6 @@ add_subdirectory(retarget)
 # libFuzzer on the readers of outside bytes (scripts/fuzz.sh: its own clang
 # build in build-fuzz/, a fixed number of runs per target, fixed seed).
 add_test(NAME fuzz_readers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh)
-set_tests_properties(fuzz_readers PROPERTIES LABELS fuzz TIMEOUT 1800
+# COST: the longest test (its own build) starts first, beside the others.
+set_tests_properties(fuzz_readers PROPERTIES LABELS fuzz TIMEOUT 1800 COST 100000
                      ENVIRONMENT "GD_JOBS=1;GD_SHARED_DIR=${GD_SHARED_DIR}")

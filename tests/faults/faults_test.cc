@@ -142,6 +142,9 @@ TEST(FaultsTest, ConfigurationMistakesExitTwoNamingTheKey) {
        "", "key 'methods.0.demos': "},
       {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\n", "hands.0.kp=-3",
        "override 'hands.0.kp=-3' (command line): key 'hands.0.kp': expected a number in (0, 1e6]"},
+      // A sequence as a mapping's key (suite_fuzz found it escaping as a YAML exception).
+      {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\n? [a, b]\n: 1\n", "",
+       "s.yaml: line 5: expected names as keys, found the key '[a, b]'"},
       {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\nseeds: 0\n", "",
        "s.yaml: line 5: key 'seeds': expected an integer in [1, 1000], found 0"},
       {mini + "hands: [allegro]\nmethods: [heuristic-palm-facing]\n", "seeds=5000",
