@@ -2,13 +2,21 @@
 
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <poll.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <assimp/Importer.hpp>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 
 #include "assets/error.h"
 
@@ -129,12 +137,9 @@ Eigen::AlignedBox3d TriangleMesh::Bounds() const {
   return box;
 }
 
-std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw InputError(fmt::format("{}: mesh file not found", path.string()));
-  }
-  CheckPlyDeclaredSizes(path);
+namespace {
+
+std::vector<TriangleMesh> ReadMeshGroupsHere(const std::filesystem::path& path) {
   Assimp::Importer importer;
   // Keep faces as written (no normal or winding fix-ups), but share identical
   // vertices: the OBJ importer otherwise gives every face its own corners.
@@ -170,8 +175,142 @@ std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path) {
   return groups;
 }
 
-TriangleMesh ReadMesh(const std::filesystem::path& path) {
-  std::vector<TriangleMesh> groups = ReadMeshGroups(path);
+// The child's answer on the pipe: 'E' and a message, or 'O' and per group its
+// name, vertex and face counts and columns, in this machine's byte order.
+void PutCount(std::string& out, uint64_t value) {
+  out.append(reinterpret_cast<const char*>(&value), sizeof(value));
+}
+void TakeBytes(const std::string& in, size_t& at, void* to, size_t n) {
+  if (in.size() - at < n) throw std::runtime_error("the mesh reader's answer is cut short");
+  std::memcpy(to, in.data() + at, n);
+  at += n;
+}
+uint64_t TakeCount(const std::string& in, size_t& at) {
+  uint64_t value = 0;
+  TakeBytes(in, at, &value, sizeof(value));
+  return value;
+}
+
+std::string EncodeGroups(const std::vector<TriangleMesh>& groups) {
+  std::string out = "O";
+  PutCount(out, groups.size());
+  for (const TriangleMesh& group : groups) {
+    PutCount(out, group.name.size());
+    out += group.name;
+    PutCount(out, group.vertices.cols());
+    out.append(reinterpret_cast<const char*>(group.vertices.data()),
+               group.vertices.size() * sizeof(double));
+    PutCount(out, group.faces.cols());
+    out.append(reinterpret_cast<const char*>(group.faces.data()), group.faces.size() * sizeof(int));
+  }
+  return out;
+}
+
+std::vector<TriangleMesh> DecodeGroups(const std::string& in) {
+  size_t at = 1;
+  std::vector<TriangleMesh> groups(TakeCount(in, at));
+  for (TriangleMesh& group : groups) {
+    group.name.resize(TakeCount(in, at));
+    TakeBytes(in, at, group.name.data(), group.name.size());
+    group.vertices.resize(3, static_cast<Eigen::Index>(TakeCount(in, at)));
+    TakeBytes(in, at, group.vertices.data(), group.vertices.size() * sizeof(double));
+    group.faces.resize(3, static_cast<Eigen::Index>(TakeCount(in, at)));
+    TakeBytes(in, at, group.faces.data(), group.faces.size() * sizeof(int));
+  }
+  return groups;
+}
+
+// Assimp cannot be stopped inside a reader, so the reading runs in a forked
+// child that is killed at the deadline; a crash inside assimp becomes this
+// file's error too.
+std::vector<TriangleMesh> ReadMeshGroupsInChild(const std::filesystem::path& path,
+                                                double time_limit_s) {
+  int fds[2];
+  // Close-on-exec: a provider another thread starts meanwhile must not hold
+  // the write end open (the answer's end would then wait for it).
+  if (::pipe2(fds, O_CLOEXEC) != 0)
+    throw std::runtime_error(
+        fmt::format("{}: cannot read the mesh: pipe: {}", path.string(), std::strerror(errno)));
+  const pid_t child = ::fork();
+  if (child < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw std::runtime_error(
+        fmt::format("{}: cannot read the mesh: fork: {}", path.string(), std::strerror(errno)));
+  }
+  if (child == 0) {
+    ::close(fds[0]);
+    std::string answer;
+    try {
+      answer = EncodeGroups(ReadMeshGroupsHere(path));
+    } catch (const std::exception& e) {
+      answer = std::string("E") + e.what();
+    }
+    for (size_t at = 0; at < answer.size();) {
+      const ssize_t n = ::write(fds[1], answer.data() + at, answer.size() - at);
+      if (n <= 0) ::_exit(1);
+      at += static_cast<size_t>(n);
+    }
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(time_limit_s));
+  std::string answer;
+  bool timed_out = false;
+  for (char buffer[1 << 16];;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    pollfd poll_fd{fds[0], POLLIN, 0};
+    const int ready = left.count() > 0 ? ::poll(&poll_fd, 1, static_cast<int>(left.count())) : 0;
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) {
+      timed_out = true;
+      break;
+    }
+    const ssize_t n = ::read(fds[0], buffer, sizeof(buffer));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    answer.append(buffer, static_cast<size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) ::kill(child, SIGKILL);
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) {
+    throw InputError(fmt::format("{}: reading the mesh took longer than {:g} s; refused",
+                                 path.string(), time_limit_s));
+  }
+  if (WIFSIGNALED(status)) {
+    throw InputError(fmt::format("{}: the mesh reader (assimp) crashed on this file (signal {})",
+                                 path.string(), WTERMSIG(status)));
+  }
+  if (answer.empty()) {
+    throw std::runtime_error(fmt::format("{}: the mesh reader gave no answer (exit status {})",
+                                         path.string(),
+                                         WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  }
+  if (answer[0] == 'E') throw InputError(answer.substr(1));
+  return DecodeGroups(answer);
+}
+
+}  // namespace
+
+std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path,
+                                         const MeshReadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    throw InputError(fmt::format("{}: mesh file not found", path.string()));
+  }
+  CheckPlyDeclaredSizes(path);
+  return options.time_limit_s > 0 ? ReadMeshGroupsInChild(path, options.time_limit_s)
+                                  : ReadMeshGroupsHere(path);
+}
+
+TriangleMesh ReadMesh(const std::filesystem::path& path, const MeshReadOptions& options) {
+  std::vector<TriangleMesh> groups = ReadMeshGroups(path, options);
   TriangleMesh merged = std::move(groups.front());
   for (size_t i = 1; i < groups.size(); ++i) Append(merged, groups[i]);
   merged.name = path.stem().string();

@@ -20,15 +20,25 @@ struct TriangleMesh {
   Eigen::AlignedBox3d Bounds() const;
 };
 
+struct MeshReadOptions {
+  // Assimp cannot be stopped inside a reader, and a malformed file can make
+  // it spin: the file is read in a forked child process, killed after this
+  // many seconds (the file is then refused). 0 reads in this process (the
+  // fuzz targets, where the sanitizers must see the reader).
+  double time_limit_s = 60;
+};
+
 // Reads OBJ, STL (binary or ASCII), PLY and the other formats assimp knows.
 // Each OBJ object/group becomes its own mesh, in file order (DexGraspNet's
 // decomposed.obj keeps one CoACD convex piece per `o convex_i` group).
-// Throws gd::InputError naming the file when it cannot be read or is malformed
-// (face indices out of range, no triangles).
-std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path);
+// Throws gd::InputError naming the file when it cannot be read, is malformed
+// (face indices out of range, no triangles), takes longer than the time
+// limit, or crashes the reader.
+std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path,
+                                         const MeshReadOptions& options = {});
 
 // Reads a file as one mesh, with every group merged.
-TriangleMesh ReadMesh(const std::filesystem::path& path);
+TriangleMesh ReadMesh(const std::filesystem::path& path, const MeshReadOptions& options = {});
 
 // Writes meshes as one OBJ file with an `o <name>` group each.
 void WriteObjGroups(const std::filesystem::path& path, const std::vector<TriangleMesh>& meshes);

@@ -28,9 +28,10 @@ struct VfsDeleter {
   }
 };
 
-// MuJoCo names an element's line as "line N" or "line = N" (2.2.2).
+// MuJoCo names an element's line as "line N" or "line = N" (2.2.2). At most
+// nine digits: a name in the message may hold any text, and stoul must not throw.
 std::string WithSourceLines(const std::string& message, const std::vector<int>& source_lines) {
-  static const std::regex kLine(R"(line( =)? (\d+))");
+  static const std::regex kLine(R"(line( =)? (\d{1,9}))");
   std::string out;
   auto last = message.cbegin();
   for (std::sregex_iterator it(message.begin(), message.end(), kLine), end; it != end; ++it) {

@@ -8,6 +8,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const char* const kExtensions[] = {".obj", ".stl", ".ply"};
   const auto path =
       gd::fuzz::WriteInput(std::string("input") + kExtensions[data[0] % 3], data + 1, size - 1);
-  gd::fuzz::Expecting([&] { gd::assets::ReadMeshGroups(path); });
+  gd::fuzz::Expecting([&] { gd::assets::ReadMeshGroups(path, {.time_limit_s = 0}); });
   return 0;
 }

@@ -75,6 +75,11 @@ VerifiedResult GenerateDemo(const DemoGenerationSpec& spec, const DemoGeneration
             nlohmann::json::parse(assets::ReadFileBytes(out / "generation.json"));
         if (!doc.contains("grasp_frame") || !doc["grasp_frame"].is_number_integer())
           return "generation.json: key 'grasp_frame': expected an integer";
+        for (const char* key : {"generator", "prompt"}) {
+          if (doc.contains(key) && !doc[key].is_string())
+            return fmt::format("generation.json: key '{}': expected a string, found {}", key,
+                               doc[key].dump());
+        }
       } catch (const std::exception& e) {
         return fmt::format("generation.json: {}", e.what());
       }

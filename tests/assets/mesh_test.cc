@@ -1,5 +1,6 @@
 #include "assets/mesh.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -150,6 +151,46 @@ TEST(MeshTest, APlyHeaderClaimingMoreThanTheFileHoldsIsRefused) {
   EXPECT_EQ(ReadMesh(dir.path() / "tri.ply").num_faces(), 1);
   gd::testing::WriteFile(dir.path() / "short.ply", header + body.substr(0, 35));
   EXPECT_THROW(ReadMeshGroups(dir.path() / "short.ply"), gd::InputError);
+}
+
+// Reading in a child process (the default, for the time limit) gives the
+// groups reading in this process gives, bit for bit, on a real CoACD file.
+TEST(MeshTest, ReadingInAChildGivesWhatReadingHereGives) {
+  GD_REQUIRE_SHARED_DATA();
+  const auto path = gd::testing::SharedDataDir() /
+                    "dexgraspnet_sample/meshdata/core-mug-8570d9a8d24cb0acbebd3c0c0c70fb03/coacd/"
+                    "decomposed.obj";
+  const std::vector<TriangleMesh> child = ReadMeshGroups(path);
+  const std::vector<TriangleMesh> here = ReadMeshGroups(path, {.time_limit_s = 0});
+  ASSERT_GT(here.size(), 1u);
+  ASSERT_EQ(child.size(), here.size());
+  for (size_t i = 0; i < here.size(); ++i) {
+    EXPECT_EQ(child[i].name, here[i].name);
+    EXPECT_EQ(child[i].vertices, here[i].vertices);
+    EXPECT_EQ(child[i].faces, here[i].faces);
+  }
+  // The reader's own errors come back as they are.
+  gd::testing::ScratchDir dir("mesh_child");
+  gd::testing::WriteFile(dir.path() / "bad.obj", "v 0 0 0\nf 1 2 3\n");
+  const std::string here_error = gd::testing::InputErrorOf(
+      [&] { ReadMeshGroups(dir.path() / "bad.obj", {.time_limit_s = 0}); });
+  EXPECT_FALSE(here_error.empty());
+  EXPECT_EQ(gd::testing::InputErrorOf([&] { ReadMeshGroups(dir.path() / "bad.obj"); }), here_error);
+}
+
+// A reader that does not finish in time is killed and the file refused.
+TEST(MeshTest, AMeshThatTakesLongerThanTheLimitIsRefused) {
+  gd::testing::ScratchDir dir("mesh_limit");
+  std::string obj;
+  for (int i = 0; i < 200000; ++i) obj += fmt::format("v {} {} {}\n", i, i % 7, i % 13);
+  for (int i = 1; i + 2 <= 200000; i += 3) obj += fmt::format("f {} {} {}\n", i, i + 1, i + 2);
+  gd::testing::WriteFile(dir.path() / "big.obj", obj);
+  const std::string error = gd::testing::InputErrorOf(
+      [&] { ReadMeshGroups(dir.path() / "big.obj", {.time_limit_s = 0.001}); });
+  EXPECT_NE(error.find("big.obj: reading the mesh took longer than 0.001 s; refused"),
+            std::string::npos)
+      << error;
+  EXPECT_EQ(ReadMeshGroups(dir.path() / "big.obj").front().num_vertices(), 199998);
 }
 
 TEST(MeshTest, EncodeMshLayout) {

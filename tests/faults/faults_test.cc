@@ -263,6 +263,61 @@ TEST(FaultsTest, TenKillsAtRandomMomentsThenAResumeGiveTheUnbrokenRunsSummary) {
   EXPECT_EQ(SummaryWithoutTimings(dir.path() / "whole"), SummaryWithoutTimings(dir.path() / "out"));
 }
 
+// Another process holding the store's exclusive lock past the writer's 10 s
+// wait: the run stops with exit 1 naming the store, keeps what it stored, and
+// a rerun once the lock is gone finishes the suite without duplicates.
+TEST(FaultsTest, AStoreLockedByAnotherProcessStopsTheRunAndKeepsWhatItStored) {
+  gd::testing::ScratchDir dir("faults_locked");
+  gd::testing::WriteFile(dir.path() / "s.yaml", kHeuristicSuite);
+  const fs::path store = dir.path() / "out/results.sqlite";
+  const pid_t run = StartRun(dir.path(), {"s.yaml", "--out", "out", "--no-progress"});
+  ASSERT_GT(run, 0);
+  size_t stored = 0;
+  for (int i = 0; i < 600 && stored < 3; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      if (fs::exists(store)) stored = gd::results::RunStore::Open(store).FinishedIds().size();
+    } catch (const std::exception&) {
+    }
+  }
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(store.c_str(), &db), SQLITE_OK);
+  sqlite3_busy_timeout(db, 10000);
+  ASSERT_EQ(sqlite3_exec(db, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  int status = 0;
+  pid_t waited = 0;
+  for (int i = 0; i < 600 && (waited = ::waitpid(run, &status, WNOHANG)) == 0; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const fs::path log = dir.path() / "gdbench.log";
+  const auto count = [&] {
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(db, "SELECT count(*) FROM trials", -1, &stmt, nullptr);
+    sqlite3_step(stmt);
+    const int n = sqlite3_column_int(stmt, 0);
+    sqlite3_finalize(stmt);
+    return static_cast<size_t>(n);
+  };
+  const size_t kept = count();
+  sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+  sqlite3_close(db);
+  if (waited == 0) ::kill(run, SIGKILL);
+  ASSERT_EQ(waited, run) << "the run did not stop while the store was locked";
+  ASSERT_TRUE(WIFEXITED(status)) << gd::testing::ReadFile(log);
+  EXPECT_EQ(WEXITSTATUS(status), 1) << gd::testing::ReadFile(log);
+  EXPECT_THAT(gd::testing::ReadFile(log),
+              HasSubstr("the results store could not be written, so the run stopped"));
+  EXPECT_GE(kept, stored);
+  EXPECT_LT(kept, 33u);
+  const Outcome resumed = Gdbench(dir.path(), "run s.yaml --out out --no-progress");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, HasSubstr(fmt::format("{} already done", kept)));
+  const auto records = gd::results::RunStore::Open(store).LoadAll();
+  std::set<std::string> ids;
+  for (const auto& r : records) ids.insert(r.trial_id);
+  EXPECT_EQ(records.size(), 33u);
+  EXPECT_EQ(ids.size(), 33u);
+}
+
 // A store that is not ours to write (random bytes, a torn file, an
 // overwritten page, another program's database) is refused with exit 2,
 // naming it and how to recover, and is not changed by a byte; `report`

@@ -123,6 +123,30 @@ TEST(DemoGenerationTest, AFailingHandEstimatorFailsTheTryWithItsReason) {
   EXPECT_EQ(result.outcome, gd::harness::VerificationOutcome::kGeneratorFailed);
   EXPECT_NE(result.reason.find("exited with code 3"), std::string::npos) << result.reason;
 
+  // A generator's record without the grasp frame, or with a number as its
+  // name, fails the try naming the file and key.
+  const fs::path copy = fs::path(GD_SOURCE_DIR) / "tests/harness/providers/copy.sh";
+  const std::pair<std::string, std::string> records[] = {
+      {R"({"generator": "test-video-model"})",
+       "generation.json: key 'grasp_frame': expected an integer"},
+      {R"({"generator": 7, "grasp_frame": 1})",
+       "generation.json: key 'generator': expected a string, found 7"},
+  };
+  int n = 0;
+  for (const auto& [record, expected] : records) {
+    gd::testing::WriteFile(prepared / "video/generation.json", record);
+    gd::testing::WriteFile(
+        dir.path() / "record.yaml",
+        Providers(prepared, fmt::format(R"([/bin/sh, "{}", "{}/hamer", "{{out}}"])", copy.string(),
+                                        prepared.string())));
+    const gd::harness::VerifiedResult bad_record = gd::harness::GenerateDemo(
+        gd::harness::ReadDemoGenerationSpec(dir.path() / "record.yaml"),
+        {"mini-mug", "drink", "handle", ""}, dir.path() / fmt::format("cache-{}", n++));
+    EXPECT_FALSE(bad_record.accepted());
+    EXPECT_EQ(bad_record.outcome, gd::harness::VerificationOutcome::kGeneratorFailed);
+    EXPECT_NE(bad_record.reason.find(expected), std::string::npos) << bad_record.reason;
+  }
+
   gd::testing::WriteFile(dir.path() / "bad.yaml",
                          "generator: {command: [x]}\ndepth: {command: [y]}\n");
   EXPECT_NE(gd::testing::InputErrorOf([&] {
