@@ -139,12 +139,14 @@ Eigen::AlignedBox3d TriangleMesh::Bounds() const {
 
 namespace {
 
-std::vector<TriangleMesh> ReadMeshGroupsHere(const std::filesystem::path& path) {
+std::vector<TriangleMesh> ReadMeshGroupsHere(const std::filesystem::path& path,
+                                             const MeshReadOptions& options) {
   Assimp::Importer importer;
   // Keep faces as written (no normal or winding fix-ups), but share identical
   // vertices: the OBJ importer otherwise gives every face its own corners.
   const aiScene* scene = importer.ReadFile(
-      path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
+      path.string(), aiProcess_Triangulate |
+                         (options.join_identical_vertices ? aiProcess_JoinIdenticalVertices : 0) |
                          aiProcess_ValidateDataStructure | aiProcess_FindInvalidData);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     throw InputError(
@@ -224,7 +226,8 @@ std::vector<TriangleMesh> DecodeGroups(const std::string& in) {
 // child that is killed at the deadline; a crash inside assimp becomes this
 // file's error too.
 std::vector<TriangleMesh> ReadMeshGroupsInChild(const std::filesystem::path& path,
-                                                double time_limit_s) {
+                                                const MeshReadOptions& options) {
+  const double time_limit_s = options.time_limit_s;
   int fds[2];
   // Close-on-exec: a provider another thread starts meanwhile must not hold
   // the write end open (the answer's end would then wait for it).
@@ -242,7 +245,7 @@ std::vector<TriangleMesh> ReadMeshGroupsInChild(const std::filesystem::path& pat
     ::close(fds[0]);
     std::string answer;
     try {
-      answer = EncodeGroups(ReadMeshGroupsHere(path));
+      answer = EncodeGroups(ReadMeshGroupsHere(path, options));
     } catch (const std::exception& e) {
       answer = std::string("E") + e.what();
     }
@@ -305,8 +308,8 @@ std::vector<TriangleMesh> ReadMeshGroups(const std::filesystem::path& path,
     throw InputError(fmt::format("{}: mesh file not found", path.string()));
   }
   CheckPlyDeclaredSizes(path);
-  return options.time_limit_s > 0 ? ReadMeshGroupsInChild(path, options.time_limit_s)
-                                  : ReadMeshGroupsHere(path);
+  return options.time_limit_s > 0 ? ReadMeshGroupsInChild(path, options)
+                                  : ReadMeshGroupsHere(path, options);
 }
 
 TriangleMesh ReadMesh(const std::filesystem::path& path, const MeshReadOptions& options) {

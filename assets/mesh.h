@@ -26,6 +26,10 @@ struct MeshReadOptions {
   // many seconds (the file is then refused). 0 reads in this process (the
   // fuzz targets, where the sanitizers must see the reader).
   double time_limit_s = 60;
+  // false keeps the file's own vertex list where the reader has one (PLY):
+  // coincident vertices of touching bodies stay apart. The OBJ and STL
+  // readers give every face its own corners unless they are joined.
+  bool join_identical_vertices = true;
 };
 
 // Reads OBJ, STL (binary or ASCII), PLY and the other formats assimp knows.

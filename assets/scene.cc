@@ -61,6 +61,15 @@ void ApplyHandContact(XMLElement* body, const HandContact& contact) {
 
 }  // namespace
 
+MassProperties MassProperties::Scaled(double scale) const {
+  MassProperties out;
+  const double s3 = scale * scale * scale;
+  out.mass_kg = mass_kg * s3;
+  out.p_OC = p_OC * scale;
+  out.I_C = I_C * s3 * scale * scale;
+  return out;
+}
+
 double MeshVolume(const TriangleMesh& mesh) {
   double volume = 0;
   for (int f = 0; f < mesh.num_faces(); ++f) {
@@ -171,11 +180,23 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
   if (object.pieces.empty() || !(volume > 1e-12)) {
     throw InputError(fmt::format("object '{}': no pieces with volume", object.name));
   }
-  const double density = object.mass_kg / volume;
+  const double density = (object.inertia ? object.inertia->mass_kg : object.mass_kg) / volume;
   XMLElement* asset = FindOrAdd(doc, mujoco, "asset");
   XMLElement* body = Child(doc, worldbody, "body");
   body->SetAttribute("name", "gd_object");
   if (options.object_free) Child(doc, body, "freejoint")->SetAttribute("name", "gd_object_root");
+  if (object.inertia) {
+    const MassProperties& mp = *object.inertia;
+    XMLElement* inertial = Child(doc, body, "inertial");
+    inertial->SetAttribute(
+        "pos", fmt::format("{} {} {}", F(mp.p_OC.x()), F(mp.p_OC.y()), F(mp.p_OC.z())).c_str());
+    inertial->SetAttribute("mass", F(mp.mass_kg).c_str());
+    inertial->SetAttribute(
+        "fullinertia",
+        fmt::format("{} {} {} {} {} {}", F(mp.I_C(0, 0)), F(mp.I_C(1, 1)), F(mp.I_C(2, 2)),
+                    F(mp.I_C(0, 1)), F(mp.I_C(0, 2)), F(mp.I_C(1, 2)))
+            .c_str());
+  }
   for (size_t i = 0; i < object.pieces.size(); ++i) {
     const std::string mesh_name = fmt::format("gd_object_piece_{}", i);
     files[mesh_name + ".msh"] = EncodeMsh(object.pieces[i]);
@@ -252,6 +273,13 @@ std::shared_ptr<const CompiledScene> CompileScene(const HandModel& hand, const S
     L.hand_actuator.push_back(actuator);
   }
   L.object_body = BodyId(m, "gd_object");
+  if (object.inertia && std::abs(m->body_mass[L.object_body] - object.inertia->mass_kg) >
+                            1e-6 * object.inertia->mass_kg) {
+    throw InputError(fmt::format(
+        "scene of hand '{}' and object '{}': the object's own inertia was not applied (the hand "
+        "file's <compiler inertiafromgeom> overrides it?)",
+        hand.name, object.name));
+  }
   if (options.object_free) {
     const int j = JointId(m, "gd_object_root");
     L.object_qpos = m->jnt_qposadr[j];

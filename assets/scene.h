@@ -11,13 +11,25 @@
 
 namespace gd::assets {
 
+// A rigid object's own mass properties: mass (kg), the centre of mass p_OC
+// (m, frame O) and the inertia tensor about it with axes parallel to O
+// (kg m², off-diagonal terms −∫xy dm, as MuJoCo's fullinertia takes them).
+struct MassProperties {
+  double mass_kg = 0;
+  Eigen::Vector3d p_OC = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I_C = Eigen::Matrix3d::Zero();
+
+  MassProperties Scaled(double scale) const;  // the object made `scale` times larger, same density
+};
+
 // A rigid object as MuJoCo sees it: convex pieces in the object frame O, in
 // metres (already scaled). MuJoCo collides with each piece's convex hull.
 struct SceneObject {
   std::string name = "object";
   std::vector<TriangleMesh> pieces;
-  double mass_kg = 0.1;   // spread over the pieces by volume
-  double friction = 1.0;  // sliding; rolling 0.0001
+  double mass_kg = 0.1;  // spread over the pieces by volume, unless `inertia` is set
+  std::optional<MassProperties> inertia;  // the object's own (mass_kg is then ignored)
+  double friction = 1.0;                  // sliding; rolling 0.0001
   double torsional_friction = 0.005;
   double solref_timeconst = 0.02;  // s, MuJoCo solref[0] (damping ratio 1)
   double solimp_dmin = 0.9;        // MuJoCo solimp[0] (dmax 0.95, width 1 mm)

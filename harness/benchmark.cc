@@ -57,6 +57,7 @@ SceneEntry TrialEnv::Scene(const BenchmarkObject& object, double scale) {
     for (assets::TriangleMesh& piece : scene_object.pieces) piece.vertices *= scale;
     metrics::ApplyToObject(protocol(), scene_object);
     if (object.mass_kg > 0) scene_object.mass_kg = object.mass_kg;
+    if (object.inertia) scene_object.inertia = object.inertia->Scaled(scale);
     const assets::HandModel& h = hand();
     assets::SceneOptions options = metrics::SceneOptionsFor(protocol(), h.control);
     if (object.support_z) options.support_z = scale * *object.support_z;

@@ -46,6 +46,7 @@ struct BenchmarkObject {
   std::vector<std::string> piece_labels;     // a part per piece, or empty
   std::vector<assets::ObjectTask> tasks;
   double mass_kg = 0;  // > 0: the asset's own mass, used instead of the protocol's density
+  std::optional<assets::MassProperties> inertia;     // the asset's own mass, centre and inertia
   std::vector<assets::GraspRecord> grasps;           // the dataset's own grasps
   std::optional<assets::TaskGraspCloud> cloud;       // a scan, when the benchmark has one
   std::map<int, Eigen::Isometry3d> candidates_X_WT;  // annotated candidates by id
@@ -55,6 +56,9 @@ struct BenchmarkObject {
   // object floats (DexGraspNet's validator has no table).
   std::optional<double> support_z;
   std::string input_hash;  // of the files read (config.resolved.yaml)
+  // What the simulation is not faithful to (a hull filling a concavity), in
+  // words; printed once per run and kept in each trial's details.
+  std::vector<std::string> warnings;
 
   const assets::ObjectTask* FindTask(const std::string& name) const;
 };

@@ -9,6 +9,7 @@
 #include "assets/error.h"
 #include "assets/hand_model.h"
 #include "assets/npy.h"
+#include "assets/object_set.h"
 
 namespace gd::harness {
 namespace {
@@ -63,12 +64,59 @@ std::string DescribeMeshGroups(const std::vector<assets::TriangleMesh>& pieces) 
                      faces, Bounds(box));
 }
 
+std::string DescribeRealObject(const assets::RealObject& object) {
+  std::string out = fmt::format("  {} ({})\n    files: ", object.code, object.form);
+  for (size_t i = 0; i < object.files.size() && i < 3; ++i)
+    out += (i ? ", " : "") + object.files[i].filename().string();
+  if (object.files.size() > 3) out += fmt::format(", ... ({} in all)", object.files.size());
+  out += fmt::format("\n    unit: {:g} m per unit, from {}\n    pieces: {}: {}\n",
+                     object.meters_per_unit, object.unit_source, object.pieces_source,
+                     DescribeMeshGroups(object.pieces));
+  if (!object.piece_labels.empty()) {
+    std::map<std::string, int> counts;
+    for (const std::string& label : object.piece_labels) counts[label]++;
+    std::string parts;
+    for (const std::string& part : object.part_names)
+      parts += fmt::format("{}{} ({} pieces)", parts.empty() ? "" : ", ", part, counts[part]);
+    out += fmt::format("    parts: {}; from {}\n", parts, object.labels_source);
+  } else {
+    out += "    parts: none (no parts.json or regions.yaml)\n";
+  }
+  if (object.tasks) {
+    std::string tasks;
+    for (const assets::ObjectTask& t : object.tasks->tasks)
+      tasks += fmt::format("{}{} ({})", tasks.empty() ? "" : ", ", t.task, t.part);
+    out += fmt::format("    category: {}; tasks: {}\n", object.tasks->category, tasks);
+  } else {
+    out += "    tasks: none (no tasks.json)\n";
+  }
+  out +=
+      object.mass
+          ? fmt::format("    mass: {:.4f} kg, centre of mass [{:.4f} {:.4f} {:.4f}] m, from {}\n",
+                        object.mass->mass_kg, object.mass->p_OC.x(), object.mass->p_OC.y(),
+                        object.mass->p_OC.z(), object.mass_source)
+          : std::string("    mass: the protocol's density (the object has no Inertia.yaml)\n");
+  double worst = 0;
+  int worst_piece = -1;
+  for (size_t i = 0; i < object.hulls.size(); ++i) {
+    if (object.hulls[i].Excess() > worst) {
+      worst = object.hulls[i].Excess();
+      worst_piece = static_cast<int>(i);
+    }
+  }
+  out += worst_piece < 0 ? std::string("    hulls: every piece convex\n")
+                         : fmt::format("    hulls: largest excess {:.1f}% (piece {})\n",
+                                       100 * worst, worst_piece);
+  for (const std::string& w : object.warnings) out += "    warning: " + w + "\n";
+  return out;
+}
+
 }  // namespace
 
-std::string InspectAssets(const fs::path& path) {
+std::string InspectAssets(const fs::path& path, const fs::path& annotations) {
   std::error_code ec;
   if (fs::is_directory(path / "meshdata", ec)) {
-    const assets::DexGraspNetDataset dataset(path);
+    const assets::DexGraspNetDataset dataset(path, annotations);
     const std::vector<std::string> codes = dataset.ObjectCodes();
     std::string out =
         fmt::format("DexGraspNet layout at {}: {} objects\n", path.string(), codes.size());
@@ -92,6 +140,23 @@ std::string InspectAssets(const fs::path& path) {
                                       : std::string("none")) +
              "\n";
     }
+    return out;
+  }
+  if (fs::is_directory(path, ec)) {
+    const assets::ObjectSet set(path, annotations);
+    const std::vector<std::string> codes = set.ObjectCodes();
+    if (codes.empty()) {
+      // The folder may be one object itself.
+      fs::path folder = path.lexically_normal();
+      if (folder.filename().empty()) folder = folder.parent_path();
+      const assets::RealObject object =
+          assets::ObjectSet(folder.parent_path(),
+                            annotations.empty() ? fs::path() : annotations.parent_path())
+              .LoadObject(folder.filename().string());
+      return fmt::format("object folder {}\n", path.string()) + DescribeRealObject(object);
+    }
+    std::string out = fmt::format("object set at {}: {} objects\n", path.string(), codes.size());
+    for (const std::string& code : codes) out += DescribeRealObject(set.LoadObject(code));
     return out;
   }
   if (fs::is_regular_file(path, ec)) {

@@ -62,8 +62,15 @@ class RunContext {
   RunCache& cache() { return cache_; }
 
   const BenchmarkObject& Object(int benchmark, const std::string& code) {
-    return cache_.Get<BenchmarkObject>(fmt::format("{}|{}", benchmark, code),
-                                       [&] { return benchmarks_[benchmark]->LoadObject(code); });
+    return cache_.Get<BenchmarkObject>(fmt::format("{}|{}", benchmark, code), [&] {
+      BenchmarkObject object = benchmarks_[benchmark]->LoadObject(code);
+      // Once per run and object: what the simulation will not be faithful to.
+      for (const std::string& warning : object.warnings) {
+        fmt::print(stderr, "gdbench: warning: {} object '{}': {}\n",
+                   benchmarks_[benchmark]->spec().name, code, warning);
+      }
+      return object;
+    });
   }
 
   // What the trial's method may see (harness/method.h).

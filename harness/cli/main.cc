@@ -16,6 +16,7 @@
 #include "assets/error.h"
 #include "assets/mesh.h"
 #include "assets/npy.h"
+#include "assets/object_set.h"
 #include "assets/part_labels.h"
 #include "assets/part_regions.h"
 #include "benchmarks/mini/mini_suite.h"
@@ -147,22 +148,44 @@ void LabelParts(const fs::path& regions_path, const fs::path& object, const std:
   std::cerr << fmt::format("wrote {}\n", out.string());
 }
 
-// `assets render-parts`: a review figure per object, and a line each.
+// `assets render-parts`: a review figure per object, and a line each; ROOT
+// is a DexGraspNet tree or a folder of objects (assets/object_set.h).
 void RenderParts(const fs::path& root, const fs::path& annotations, const std::string& only,
                  const fs::path& out) {
-  const gd::assets::DexGraspNetDataset dataset(root, annotations);
-  std::vector<std::string> codes = dataset.ObjectCodes();
+  std::error_code ec;
+  const bool dexgraspnet = fs::is_directory(root / "meshdata", ec);
+  std::optional<gd::assets::DexGraspNetDataset> dataset;
+  std::optional<gd::assets::ObjectSet> set;
+  if (dexgraspnet) {
+    dataset.emplace(root, annotations);
+  } else {
+    set.emplace(root, annotations);
+  }
+  std::vector<std::string> codes = dexgraspnet ? dataset->ObjectCodes() : set->ObjectCodes();
   if (!only.empty()) {
     if (std::find(codes.begin(), codes.end(), only) == codes.end())
-      throw gd::InputError(fmt::format("{}: no object '{}' under meshdata/", root.string(), only));
+      throw gd::InputError(fmt::format("{}: no object '{}'", root.string(), only));
     codes = {only};
   }
-  std::error_code ec;
+  auto load = [&](const std::string& code) {
+    if (dexgraspnet) return dataset->LoadObject(code);
+    const gd::assets::RealObject real = set->LoadObject(code);
+    gd::assets::DexGraspNetObject object;
+    object.code = code;
+    object.pieces = real.pieces;
+    object.piece_labels = real.piece_labels;
+    object.part_names = real.part_names;
+    object.tasks = real.tasks;
+    return object;
+  };
   fs::create_directories(out, ec);
   if (ec) throw gd::InputError(fmt::format("{}: cannot create: {}", out.string(), ec.message()));
   for (const std::string& code : codes) {
-    const gd::harness::PartFigure figure = gd::harness::RenderPartFigure(dataset.LoadObject(code));
-    const fs::path file = out / (code + ".png");
+    const gd::harness::PartFigure figure = gd::harness::RenderPartFigure(load(code));
+    std::string name = code;
+    std::replace(name.begin(), name.end(), '/', '-');
+    std::replace(name.begin(), name.end(), ' ', '_');
+    const fs::path file = out / (name + ".png");
     gd::render::WriteRgbPng(file, figure.image);
     std::vector<std::string> parts;
     for (const auto& [part, colour] : figure.legend)
@@ -392,11 +415,16 @@ int main(int argc, char** argv) {
   assets->require_subcommand(1);
   CLI::App* inspect = assets->add_subcommand(
       "inspect",
-      "Print what the readers make of a DexGraspNet tree, a mesh, a grasp file, or a hand");
-  std::string inspect_path, inspect_hand;
+      "Print what the readers make of a DexGraspNet tree, a folder of objects, a mesh, a grasp "
+      "file, or a hand");
+  std::string inspect_path, inspect_hand, inspect_annotations;
   std::vector<std::string> search_paths;
   inspect->add_option("PATH", inspect_path,
-                      "DexGraspNet-layout folder, mesh file (.obj/.stl/.ply) or .npy file");
+                      "DexGraspNet-layout folder, folder of objects (docs/objects.md), mesh file "
+                      "(.obj/.stl/.ply) or .npy file");
+  inspect->add_option("--annotations", inspect_annotations,
+                      "Folder of <object>/parts.json, tasks.json, ... read first (as a suite's "
+                      "`annotations`)");
   inspect->add_option("--hand", inspect_hand,
                       "A built-in hand (allegro, shadow, robotiq-2f85) or a URDF/MJCF file");
   inspect->add_option("--search-path", search_paths,
@@ -439,10 +467,10 @@ int main(int argc, char** argv) {
 
   CLI::App* render_parts = assets->add_subcommand(
       "render-parts",
-      "Draw each object of a DexGraspNet-layout tree from three sides, its parts coloured, with "
-      "its tasks listed: to review part and task annotations");
+      "Draw each object of a DexGraspNet-layout tree or a folder of objects from three sides, its "
+      "parts coloured, with its tasks listed: to review part and task annotations");
   std::string parts_root, parts_annotations, parts_object, parts_out;
-  render_parts->add_option("ROOT", parts_root, "DexGraspNet-layout folder")
+  render_parts->add_option("ROOT", parts_root, "DexGraspNet-layout folder or folder of objects")
       ->required()
       ->check(CLI::ExistingDirectory);
   render_parts
@@ -693,7 +721,8 @@ int main(int argc, char** argv) {
       gd::assets::HandLoadOptions hand_options;
       hand_options.search_paths.assign(search_paths.begin(), search_paths.end());
       hand_options.asset_root = asset_root;
-      if (!inspect_path.empty()) std::cout << gd::harness::InspectAssets(inspect_path);
+      if (!inspect_path.empty())
+        std::cout << gd::harness::InspectAssets(inspect_path, inspect_annotations);
       if (!inspect_hand.empty()) std::cout << gd::harness::InspectHand(inspect_hand, hand_options);
     } else if (make_mini->parsed()) {
       gd::benchmarks::WriteMiniSuite(mini_dir);

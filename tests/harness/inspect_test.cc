@@ -2,6 +2,7 @@
 
 #include "harness/inspect.h"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "tests/support/test_support.h"
@@ -25,6 +26,24 @@ TEST(InspectHandTest, UnlimitedJointsPrintAsUnlimited) {
   const std::string text = gd::harness::InspectHand((dir.path() / "spin.xml").string(), {});
   EXPECT_NE(text.find("bent             hinge [+0.0000, +1.5708] rad"), std::string::npos) << text;
   EXPECT_NE(text.find("spin             hinge unlimited (rad)"), std::string::npos) << text;
+}
+
+// A folder of objects in several forms lists each with where its unit came
+// from; a folder that holds none says what it expected.
+TEST(InspectAssetsTest, AFolderOfRealObjectsListsEachWithItsUnitAndParts) {
+  GD_REQUIRE_SHARED_DATA();
+  const std::string text = gd::harness::InspectAssets(
+      gd::testing::SharedDataDir() / "real_objects",
+      std::filesystem::path(GD_SOURCE_DIR) / "benchmarks/annotations/real_objects");
+  using ::testing::HasSubstr;
+  EXPECT_THAT(text, HasSubstr(": 16 objects"));
+  EXPECT_THAT(text, HasSubstr("unit: 0.001 m per unit, from PLY header of mesh.ply ('length unit = "
+                              "millimeters')"));
+  EXPECT_THAT(text, HasSubstr("size 0.0312 x 0.3115 x 0.1240"));  // the hammer, in metres
+  EXPECT_THAT(text, HasSubstr("parts: handle (4 pieces), body (45 pieces); from regions.yaml"));
+  gd::testing::ScratchDir empty("inspect-empty");
+  EXPECT_THAT(gd::testing::InputErrorOf([&] { gd::harness::InspectAssets(empty.path()); }),
+              HasSubstr("holds no object (expected coacd/decomposed.obj, an MJCF or URDF"));
 }
 
 }  // namespace

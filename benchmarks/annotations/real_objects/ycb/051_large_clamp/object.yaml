@@ -1,0 +1,3 @@
+# Measured on the files (../shared/data/real_objects/README.md): metres.
+schema: 1
+length_unit: m
