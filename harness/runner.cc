@@ -223,6 +223,15 @@ results::TrialRecord Evaluate(RunContext& run, const TrialSpec& trial, DataPool&
         plan.grasp.X_WR.translation() -=
             method.palm_backoff * (plan.grasp.X_WR.linear() * hand.X_RG.linear().col(2));
       }
+      // The grasp as executed, so that `gdbench export-plans` can hand it on.
+      const Eigen::Quaterniond q_WR(plan.grasp.X_WR.linear());
+      const Eigen::Vector3d p_WR = plan.grasp.X_WR.translation();
+      nlohmann::ordered_json joints = nlohmann::ordered_json::object();
+      for (size_t i = 0; i < plan.grasp.q.size() && i < hand.joints.size(); ++i)
+        joints[hand.joints[i].name] = plan.grasp.q[i];
+      details["grasp_W"] = {
+          {"pose", {p_WR.x(), p_WR.y(), p_WR.z(), q_WR.w(), q_WR.x(), q_WR.y(), q_WR.z()}},
+          {"joints", joints}};
       TrialEnv env(suite, trial, run.cache(), pool, render_out);
       kind.Score({&trial, &object, &plan}, env, record, details);
       record.details_json = details.dump();

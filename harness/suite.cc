@@ -262,10 +262,10 @@ Suite ParseSuite(const std::string& yaml, const std::string& source, const fs::p
 namespace {
 
 Suite ParseSuiteRoot(const YAML::Node& root, const std::string& source, const fs::path& base_dir) {
-  CheckYamlKeys(
-      root,
-      {"suite", "benchmarks", "hands", "methods", "seeds", "protocol", "render", "observation"},
-      source, "");
+  CheckYamlKeys(root,
+                {"suite", "benchmarks", "hands", "methods", "seeds", "protocol", "render",
+                 "observation", "categories"},
+                source, "");
 
   Suite suite;
   suite.source = source;
@@ -384,6 +384,23 @@ Suite ParseSuiteRoot(const YAML::Node& root, const std::string& source, const fs
   }
   suite.protocol = ParseProtocol(root["protocol"], source, "protocol");
   if (root["render"]) suite.render = ParseRenderSpec(root["render"], source, "render");
+  if (const YAML::Node categories = root["categories"]) {
+    if (!categories.IsMap())
+      FailAtKey(source, categories, "categories",
+                "expected a mapping of group names to lists of object-code patterns");
+    for (const auto& entry : categories) {
+      const std::string name =
+          YamlAs<std::string>(entry.first, source, "categories", "a group name");
+      const std::string key = "categories." + name;
+      if (!entry.second.IsSequence() || entry.second.size() == 0)
+        FailAtKey(source, entry.second, key, "expected a list of object-code patterns");
+      std::vector<std::string> patterns;
+      for (size_t i = 0; i < entry.second.size(); ++i)
+        patterns.push_back(YamlAs<std::string>(entry.second[i], source,
+                                               fmt::format("{}[{}]", key, i), "a pattern"));
+      suite.categories.emplace_back(name, patterns);
+    }
+  }
   if (root["observation"])
     suite.observation =
         ParseObservationOptions(root["observation"], source, "observation", base_dir);
@@ -458,6 +475,12 @@ std::string ResolvedYaml(const Suite& suite) {
   EmitProtocol(out, suite.protocol);
   out << YAML::Key << "observation" << YAML::Value;
   EmitObservationOptions(out, suite.observation);
+  if (!suite.categories.empty()) {
+    out << YAML::Key << "categories" << YAML::Value << YAML::BeginMap;
+    for (const auto& [name, patterns] : suite.categories)
+      out << YAML::Key << name << YAML::Value << YAML::Flow << patterns;
+    out << YAML::EndMap;
+  }
   // Only when on: suites without rendering keep their config hash (and resume).
   if (suite.render.enabled) {
     out << YAML::Key << "render" << YAML::Value;

@@ -66,6 +66,9 @@ struct Suite {
   metrics::SuccessProtocol protocol;
   RenderSpec render;               // `render:`, views of each trial (harness/trial_render.h)
   ObservationOptions observation;  // `observation:`, what methods that need one see
+  // `categories:`, for the dex table (results/paper_tables.h): group names in
+  // order, each with the object-code patterns (fnmatch) of its objects.
+  std::vector<std::pair<std::string, std::vector<std::string>>> categories;
   // Method × benchmark pairs left out because the method cannot run on the
   // benchmark's kind, one line each, for the run's report.
   std::vector<std::string> notes;

@@ -8,17 +8,22 @@
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <csignal>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "assets/demo_bundle.h"
 #include "assets/demo_import.h"
 #include "assets/error.h"
+#include "assets/imported_grasps.h"
+#include "assets/io.h"
 #include "assets/mesh.h"
 #include "assets/npy.h"
 #include "assets/object_set.h"
 #include "assets/part_labels.h"
 #include "assets/part_regions.h"
+#include "assets/yaml_input.h"
 #include "benchmarks/mini/mini_suite.h"
 #include "benchmarks/synthetic/synthetic_demo.h"
 #include "harness/cli/survey_command.h"
@@ -34,6 +39,7 @@
 #include "render/raycast.h"
 #include "results/error.h"
 #include "results/paired.h"
+#include "results/paper_tables.h"
 #include "results/run_dir.h"
 #include "results/run_store.h"
 #include "results/tables.h"
@@ -192,6 +198,70 @@ void RenderParts(const fs::path& root, const fs::path& annotations, const std::s
       parts.push_back(fmt::format("{} #{:02x}{:02x}{:02x}", part, colour[0], colour[1], colour[2]));
     std::cout << fmt::format("{}: {}\n", file.string(), fmt::join(parts, ", "));
   }
+}
+
+// `export-plans`: every trial of the run with an executed grasp, one line each.
+int ExportPlans(const fs::path& dir, const fs::path& out, const std::string& method,
+                const std::string& variant) {
+  std::string text;
+  int lines = 0;
+  for (const gd::results::TrialRecord& r : gd::results::OpenRun(dir).LoadAll()) {
+    if ((!method.empty() && r.method != method) || (!variant.empty() && r.variant != variant) ||
+        r.details_json.empty())
+      continue;
+    const nlohmann::json details = nlohmann::json::parse(r.details_json);
+    if (!details.contains("grasp_W")) continue;
+    gd::assets::ImportedGrasp g;
+    g.object = r.object;
+    g.task = r.task;
+    g.hand = r.hand;
+    const std::vector<double> pose = details["grasp_W"]["pose"];
+    g.X_OR.translation() << pose[0], pose[1], pose[2];
+    g.X_OR.linear() = Eigen::Quaterniond(pose[3], pose[4], pose[5], pose[6]).toRotationMatrix();
+    for (const auto& [name, value] : details["grasp_W"]["joints"].items())
+      g.joints.emplace_back(name, value.get<double>());
+    if (details.contains("seed_index")) g.seed_index = details["seed_index"].get<int>();
+    text += gd::assets::ImportedGraspLine(g) + "\n";
+    ++lines;
+  }
+  if (lines == 0) {
+    throw gd::InputError(fmt::format("{}: no trial{}{} has an executed grasp to export",
+                                     dir.string(), method.empty() ? "" : " of method " + method,
+                                     variant.empty() ? "" : ", variant " + variant));
+  }
+  std::ofstream file(out);
+  if (!(file << text) || !file.flush())
+    throw std::runtime_error(fmt::format("{}: cannot be written", out.string()));
+  std::cerr << fmt::format("wrote {} grasps to {}\n", lines, out.string());
+  return 0;
+}
+
+// `report --layout`: the trials and ratings of the run, the category map from
+// its config.resolved.yaml.
+std::string PaperTable(const fs::path& dir, const std::string& layout, const std::string& format,
+                       bool show_n, bool show_interval) {
+  gd::results::PaperTableOptions options;
+  options.layout = gd::results::ParsePaperLayout(layout);
+  options.format = gd::results::ParseTableFormat(format);
+  if (options.format != gd::results::TableFormat::kMarkdown &&
+      options.format != gd::results::TableFormat::kLatex) {
+    throw gd::InputError(
+        fmt::format("--layout {}: --format must be md or tex, found {}", layout, format));
+  }
+  options.show_n = show_n;
+  options.show_interval = show_interval;
+  const fs::path config = dir / "config.resolved.yaml";
+  std::error_code ec;
+  if (fs::is_regular_file(config, ec)) {
+    const YAML::Node root =
+        gd::assets::LoadYaml(gd::assets::ReadFileBytes(config), config.string());
+    for (const auto& entry : root["categories"]) {
+      options.categories.emplace_back(entry.first.as<std::string>(),
+                                      entry.second.as<std::vector<std::string>>());
+    }
+  }
+  const gd::results::RunStore store = gd::results::OpenRun(dir);
+  return gd::results::FormatPaperTable(store.LoadAll(), store.LoadRatings(), options);
 }
 
 // `demo check`: every problem on its own line, or one line saying what the
@@ -392,8 +462,18 @@ int main(int argc, char** argv) {
   std::string report_dir, format = "md";
   std::vector<std::string> group_by;
   report->add_option("DIR", report_dir, "A run folder")->required()->check(CLI::ExistingDirectory);
-  report->add_option("--format", format, "md, tex, csv or json")
+  report->add_option("--format", format, "md, tex, csv or json (a --layout: md or tex)")
       ->check(CLI::IsMember({"md", "tex", "csv", "json"}));
+  std::string layout;
+  bool layout_n = false, layout_ci = false;
+  report
+      ->add_option("--layout", layout,
+                   "A paper table (docs/reports.md): taskgrasp (Table I), dex (Table II, by the "
+                   "suite's categories), ablation (variants), generators (demonstration sources)")
+      ->check(CLI::IsMember({"taskgrasp", "dex", "ablation", "generators"}));
+  report->add_flag("--n", layout_n, "With --layout: each cell's trial count");
+  report->add_flag("--ci", layout_ci,
+                   "With --layout: Success and Intent with their 95 % intervals");
   report->add_option("--group-by", group_by,
                      "Row keys (default: benchmark split hand method variant demos)");
   report
@@ -401,6 +481,18 @@ int main(int argc, char** argv) {
                    "md/tex column groups: split (benchmark/split), or hand (the paper's Tables I "
                    "and II)")
       ->check(CLI::IsMember({"split", "hand"}));
+
+  CLI::App* export_plans = app.add_subcommand(
+      "export-plans",
+      "Write a run's executed grasps as imported-grasp JSONL (docs/imported.md), for another "
+      "suite's `imported` method");
+  std::string export_dir, export_out, export_method, export_variant;
+  export_plans->add_option("DIR", export_dir, "A run folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  export_plans->add_option("--out", export_out, "The JSONL file to write")->required();
+  export_plans->add_option("--method", export_method, "Only this method's trials");
+  export_plans->add_option("--variant", export_variant, "Only this variant's trials");
 
   CLI::App* merge = app.add_subcommand("merge", "Merge shard outputs into one run");
   std::vector<std::string> merge_dirs;
@@ -662,6 +754,10 @@ int main(int argc, char** argv) {
                  run_options, columns);
     }
     if (survey.parsed()) return survey.Run();
+    if (report->parsed() && !layout.empty()) {
+      std::cout << PaperTable(report_dir, layout, format, layout_n, layout_ci);
+      return 0;
+    }
     if (report->parsed()) {
       const auto summary = group_by.empty() ? gd::results::SummarizeRun(report_dir)
                                             : gd::results::SummarizeRun(report_dir, group_by);
@@ -674,6 +770,9 @@ int main(int argc, char** argv) {
           std::cout << "\nAblations, paired against the full pipeline:\n\n" << ablation;
       }
       return 0;
+    }
+    if (export_plans->parsed()) {
+      return ExportPlans(export_dir, export_out, export_method, export_variant);
     }
     if (merge->parsed()) {
       std::vector<fs::path> dirs(merge_dirs.begin(), merge_dirs.end());

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Runs the paper suites of benchmarks/paper/ at the shared data's scale and
+# writes each table in Markdown and LaTeX under out/paper/ (README "Paper
+# tables"). Needs ../shared/data beside the checkout and a built gdbench
+# (scripts/build.sh). About 20 minutes on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+gdbench=${GDBENCH:-build/bin/gdbench}
+out=out/paper
+mkdir -p "$out"
+
+# Table II's imported row: the heuristic's grasps on the same objects,
+# exported and re-imported (no other method's outputs exist for them).
+"$gdbench" run benchmarks/paper/table2_dex.yaml --out "$out/heuristic" \
+  methods='[heuristic-palm-facing]' > /dev/null
+"$gdbench" export-plans "$out/heuristic" --out "$out/heuristic-plans.jsonl"
+
+run() {  # suite, run folder, layout
+  "$gdbench" run "benchmarks/paper/$1.yaml" --out "$out/$2" > /dev/null
+  for format in md tex; do
+    "$gdbench" report "$out/$2" --layout "$3" --format "$format" --n --ci > "$out/$2.$format"
+  done
+  echo "== $2 ($3)"; cat "$out/$2.md"
+}
+run table1_taskgrasp table1 taskgrasp
+run table2_dex table2 dex
+run ablation_components ablation ablation
+run ablation_generators generators generators
