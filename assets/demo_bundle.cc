@@ -494,15 +494,22 @@ class Checker {
   void CheckJson() {
     const std::string json = (dir_ / kJsonName).string();
     const CameraIntrinsics& camera = bundle_.camera;
-    if (camera.width < 1 || camera.height < 1) {
-      Add("{}: camera: width and height must be positive, found {}×{}", json, camera.width,
-          camera.height);
-    }
-    if (!(camera.fx > 0) || !(camera.fy > 0) || !std::isfinite(camera.fx) ||
-        !std::isfinite(camera.fy) || !std::isfinite(camera.cx) || !std::isfinite(camera.cy)) {
-      Add("{}: camera: fx and fy must be positive and cx, cy finite, found fx {}, fy {}, cx {}, "
-          "cy {}",
-          json, camera.fx, camera.fy, camera.cx, camera.cy);
+    // A recording without images may not know its camera: all zero says so.
+    const bool images =
+        bundle_.has_rgb || bundle_.has_depth || bundle_.has_hand_mask || bundle_.has_object_mask;
+    const bool unknown = camera.width == 0 && camera.height == 0 && camera.fx == 0 &&
+                         camera.fy == 0 && camera.cx == 0 && camera.cy == 0;
+    if (!unknown || images) {
+      if (camera.width < 1 || camera.height < 1) {
+        Add("{}: camera: width and height must be positive, found {}×{}", json, camera.width,
+            camera.height);
+      }
+      if (!(camera.fx > 0) || !(camera.fy > 0) || !std::isfinite(camera.fx) ||
+          !std::isfinite(camera.fy) || !std::isfinite(camera.cx) || !std::isfinite(camera.cy)) {
+        Add("{}: camera: fx and fy must be positive and cx, cy finite, found fx {}, fy {}, cx "
+            "{}, cy {}",
+            json, camera.fx, camera.fy, camera.cx, camera.cy);
+      }
     }
     if (bundle_.grasp_frame < 0 || bundle_.grasp_frame >= bundle_.frame_count) {
       Add("{}: grasp_frame: {} is outside [0, {}), the frames", json, bundle_.grasp_frame,

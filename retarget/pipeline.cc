@@ -112,6 +112,41 @@ std::vector<double> VectorWeights(const VectorSet& set, const GraspTypeInfo& typ
   return w;
 }
 
+// Stages 1-2 for a recording with estimated object poses: each frame's hand
+// goes through its own estimated object pose, X_WO · X_CO(t)⁻¹, so the hand
+// is where the recording saw it relative to the object, frame by frame (the
+// object may move). No depth: no hand optimisation.
+HumanMotion ThroughObjectPoses(const PipelineOptions& options, const PipelineInput& input,
+                               HumanMotion motion) {
+  const assets::DemoBundle& bundle = *input.bundle;
+  if (bundle.object_poses.rfind("estimate:", 0) != 0) {
+    throw InputError(fmt::format(
+        "registration through object poses needs a bundle whose object poses a pose estimator "
+        "made (object_poses estimate:<tool>), found '{}'",
+        bundle.object_poses));
+  }
+  if (!input.X_WO)
+    throw InputError("registration through object poses needs the scene's object pose");
+  StageReport registration = NewStage("registration");
+  registration.ran = true;
+  registration.note = fmt::format("through the demonstration's object poses ({}) and the scene's",
+                                  bundle.object_poses);
+  for (const assets::DemoFrame& frame : bundle.frames) {
+    const Eigen::Isometry3d X_WC = *input.X_WO * frame.X_CO->inverse();
+    HandKeypoints k_W;
+    for (int i = 0; i < 21; ++i) k_W[i] = X_WC * frame.keypoints_C[i];
+    motion.keypoints_W.push_back(k_W);
+    motion.valid.push_back(frame.hand_valid);
+  }
+  motion.stages.push_back(registration);
+  StageReport hand_opt = NewStage("hand_opt");
+  hand_opt.note = options.hand_opt ? "the demonstration has no depth or hand mask" : "off";
+  motion.stages.push_back(hand_opt);
+  if (std::none_of(motion.valid.begin(), motion.valid.end(), [](bool v) { return v; }))
+    throw InputError("no frame of the demonstration has a valid hand");
+  return motion;
+}
+
 }  // namespace
 
 HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInput& input) {
@@ -127,6 +162,9 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
   const size_t pixels = static_cast<size_t>(observation.camera.width) * observation.camera.height;
   if (pixels == 0 || observation.depth.size() != pixels || observation.object_mask.size() != pixels)
     throw InputError("the observation's depth or mask does not have its camera's size");
+
+  if (options.registration_source == "object_poses")
+    return ThroughObjectPoses(options, input, motion);
 
   // The video's pixel grid seen through the observation's camera: a generated
   // video starts from the observation image, at its own resolution.

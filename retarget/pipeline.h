@@ -39,6 +39,12 @@ struct PipelineOptions {
   // grasp frame), "provider" (PipelineInput::part_masks, a part segmenter's
   // answer on the observation), "oracle" (the benchmark's part labels).
   std::string part_source = "demo";
+  // How the demonstration reaches the scene: "observation" (stage 1: its
+  // depth registered to the observation's; without depth, frame 0's camera
+  // taken as the observation's) or "object_poses" (each frame through the
+  // bundle's estimated object pose X_CO onto PipelineInput::X_WO; needs
+  // object_poses "estimate:<tool>").
+  std::string registration_source = "observation";
   RegistrationOptions registration;
   ObservedGeometryOptions observed;
   HandTrajectoryOptions hand;
@@ -52,7 +58,8 @@ struct PipelineOptions {
 };
 
 // What the method sees: the observation, the demonstration as the tools
-// made it (its object poses, if any, are never read) and provider outputs.
+// made it (its object poses are read only when a pose estimator made them and
+// registration_source says so) and provider outputs.
 struct PipelineInput {
   const assets::DemoBundle* bundle = nullptr;
   // Per bundle frame, or empty when the bundle has none; the bundle's image size.
@@ -61,6 +68,10 @@ struct PipelineInput {
   // What the robot's camera saw before the trial (C, X_WC). Required.
   const assets::Observation* observation = nullptr;
   std::string task, object_category, part;
+  // The object's pose in W, for registration_source "object_poses": a pose
+  // estimator's on the observation, or (an oracle variant, named so) the
+  // benchmark's.
+  std::optional<Eigen::Isometry3d> X_WO;
   // The table under the object, the plane z = support_z of W (the observation
   // shows it): contact refinement keeps the hand out of it. None when unset.
   std::optional<double> support_z;

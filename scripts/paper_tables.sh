@@ -26,3 +26,11 @@ run table1_taskgrasp table1 taskgrasp
 run table2_dex table2 dex
 run ablation_components ablation ablation
 run ablation_generators generators generators
+
+# graspdreamer on the real DexMV recording.
+"$gdbench" demo import-dexmv ../shared/data/real_demos/dexmv_mustard/relocate_mustard_example_seq \
+  --object ycb/006_mustard_bottle --task "pick up" --part body \
+  --instruction "Pick up the mustard bottle to move it." \
+  --out "out/dexmv/ycb/006_mustard_bottle/pick up" > /dev/null
+"$gdbench" run benchmarks/paper/dexmv_mustard.yaml --out "$out/dexmv" > "$out/dexmv.md"
+echo "== dexmv"; cat "$out/dexmv.md"

@@ -15,6 +15,7 @@
 
 #include "assets/demo_bundle.h"
 #include "assets/demo_import.h"
+#include "assets/dexmv_import.h"
 #include "assets/error.h"
 #include "assets/imported_grasps.h"
 #include "assets/io.h"
@@ -671,6 +672,31 @@ int main(int argc, char** argv) {
       ->required();
   demo_import->add_option("--out", import_out, "The bundle's folder")->required()->check(non_empty);
 
+  CLI::App* demo_dexmv = demo->add_subcommand(
+      "import-dexmv",
+      "A bundle from a DexMV recording: hand keypoints and MANO joint poses in its hand camera, "
+      "object pose estimates in its object camera (docs/demonstrations.md)");
+  gd::assets::DexmvImportRequest dexmv;
+  std::string dexmv_out;
+  demo_dexmv->add_option("SEQUENCE", dexmv.sequence, "Folder with hand_pose/ and object_pose/")
+      ->required()
+      ->check(CLI::ExistingDirectory);
+  demo_dexmv->add_option("--object", dexmv.object, "The benchmark's object code")->required();
+  demo_dexmv->add_option("--task", dexmv.task, "The task label")->required();
+  demo_dexmv->add_option("--part", dexmv.part, "The task part")->required();
+  demo_dexmv->add_option("--instruction", dexmv.instruction, "What the demonstration does");
+  demo_dexmv->add_option(
+      "--object-key", dexmv.object_key,
+      "The object_pose dicts' key (DexMV's YCB-Video id; default: the only key)");
+  demo_dexmv
+      ->add_option("--pose-tool", dexmv.pose_tool,
+                   "Who estimated the object poses (object_poses: estimate:<tool>)")
+      ->capture_default_str();
+  demo_dexmv->add_option("--grasp-frame", dexmv.grasp_frame,
+                         "The frame where the hand holds, from 0 (default: the nearest "
+                         "fingertips before the object moves)");
+  demo_dexmv->add_option("--out", dexmv_out, "The bundle's folder")->required()->check(non_empty);
+
   CLI::App* demo_generate = demo->add_subcommand(
       "generate",
       "Fresh demonstrations through configured providers: generate, verify, regenerate until "
@@ -811,6 +837,12 @@ int main(int argc, char** argv) {
     }
     if (demo_generate->parsed())
       return GenerateDemoBundle(generate_spec, generate_request, generate_cache, generate_out);
+    if (demo_dexmv->parsed()) {
+      const gd::assets::DemoBundle bundle = gd::assets::ImportDexmvSequence(dexmv);
+      gd::assets::WriteDemoBundle(dexmv_out, bundle);
+      std::cerr << "gdbench: note: " << bundle.notes << "\n";
+      return CheckDemo(dexmv_out);
+    }
     if (demo_import->parsed()) {
       if (!import_depth.empty()) import.depth = import_depth;
       if (!import_frames.empty()) import.frames_dir = import_frames;

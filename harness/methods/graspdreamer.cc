@@ -59,7 +59,7 @@ DemoSource ParseDemoSource(const SuiteNode& entry) {
 PipelineSwitches ParsePipeline(const SuiteNode& p) {
   assets::CheckYamlKeys(p.node(),
                         {"hand_opt", "taxonomy", "contact", "object_geometry", "part_source",
-                         "part_segmenter", "taxonomy_rules", "grasp_type_provider"},
+                         "part_segmenter", "taxonomy_rules", "grasp_type_provider", "registration"},
                         p.source(), p.where());
   PipelineSwitches switches;
   if (p.Has("hand_opt")) switches.hand_opt = p.Get<bool>("hand_opt", "true or false");
@@ -73,6 +73,7 @@ PipelineSwitches ParsePipeline(const SuiteNode& p) {
   };
   one_of("object_geometry", switches.object_geometry, {"observation", "mesh"});
   one_of("part_source", switches.part_source, {"demo", "provider", "oracle"});
+  one_of("registration", switches.registration, {"observation", "object_poses"});
   if (p.Has("part_segmenter")) {
     switches.part_segmenter =
         ParseProviderSpec(p.node()["part_segmenter"], p.source(), p.Key("part_segmenter"));
@@ -132,6 +133,8 @@ std::string PipelineSwitches::VariantName() const {
   if (!contact) off.push_back("contact=off");
   if (object_geometry != "observation") off.push_back("object_geometry=" + object_geometry);
   if (part_source != "demo") off.push_back("part_source=" + part_source);
+  if (registration != "observation")
+    off.push_back("registration=" + registration + "+oracle_scene_pose");
   return off.empty() ? "full" : fmt::format("{}", fmt::join(off, ","));
 }
 
@@ -154,6 +157,8 @@ void GraspDreamerMethod::EmitConfig(YAML::Emitter& out) const {
       << pipeline_.contact << YAML::Key << "object_geometry" << YAML::Value
       << pipeline_.object_geometry << YAML::Key << "part_source" << YAML::Value
       << pipeline_.part_source;
+  if (pipeline_.registration != "observation")
+    out << YAML::Key << "registration" << YAML::Value << pipeline_.registration;
   auto emit_provider = [&](const char* key, const ProviderSpec& provider) {
     out << YAML::Key << key << YAML::Value;
     EmitProviderSpec(out, provider);
@@ -192,8 +197,10 @@ MethodResult GraspDreamerMethod::Plan(const MethodInput& input, MethodServices& 
   retarget::PipelineInput pipeline_input = demo->input;
   pipeline_input.observation = input.observation;
   pipeline_input.support_z = input.support_z;
+  // The benchmark's object rests at W's identity: the oracle the variant names.
+  if (pipeline_.registration == "object_poses") pipeline_input.X_WO = Eigen::Isometry3d::Identity();
   const retarget::HumanMotion& motion = services.cache->Get<retarget::HumanMotion>(
-      fmt::format("{}|{}", demo_key, pipeline_.hand_opt),
+      fmt::format("{}|{}|{}", demo_key, pipeline_.hand_opt, pipeline_.registration),
       [&] { return retarget::ExtractHumanMotion(PipelineOptionsOf(pipeline_), pipeline_input); });
 
   MethodResult result;

@@ -38,6 +38,10 @@ struct PipelineSwitches {
   // retarget::PipelineOptions' fields of the same names; "mesh" and "oracle"
   // are oracle variants, named so; part_source "provider" needs part_segmenter.
   std::string object_geometry = "observation", part_source = "demo";
+  // retarget::PipelineOptions::registration_source. "object_poses" also takes
+  // the scene's object pose from the benchmark (W = O), which a robot would
+  // estimate: an oracle, so the variant says "registration=object_poses+oracle_scene_pose".
+  std::string registration = "observation";
   std::optional<ProviderSpec> part_segmenter;  // AskPartSegmenter
   std::filesystem::path taxonomy_rules;        // empty: the built-in table
   // A VLM that decides the grasp type instead of the rules: its request is

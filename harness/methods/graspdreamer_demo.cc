@@ -123,6 +123,7 @@ retarget::PipelineOptions PipelineOptionsOf(const PipelineSwitches& switches) {
   options.hand_opt = switches.hand_opt;
   options.object_geometry = switches.object_geometry;
   options.part_source = switches.part_source;
+  options.registration_source = switches.registration;
   options.taxonomy = switches.taxonomy;
   options.contact = switches.contact;
   return options;
