@@ -48,6 +48,7 @@ find_package(TBB 2021 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip>=1.7)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 
 # OpenCV's component packages ship no CMake config or .pc file (see
 # shared/reference/build.md): imported targets opencv::<component> of our own.

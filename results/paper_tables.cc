@@ -1,5 +1,7 @@
 #include "results/paper_tables.h"
 
+#include <cairo-svg.h>
+#include <cairo.h>
 #include <fmt/format.h>
 #include <fnmatch.h>
 
@@ -265,7 +267,156 @@ std::string Latex(const Table& t, const PaperTableOptions& options) {
   return out + "\\bottomrule\n\\end{tabular}\n";
 }
 
+// The Okabe-Ito palette (colour-blind safe), one colour per row label.
+constexpr double kPalette[][3] = {{0.902, 0.624, 0.0},   {0.337, 0.706, 0.914}, {0.0, 0.620, 0.451},
+                                  {0.941, 0.894, 0.259}, {0.0, 0.447, 0.698},   {0.835, 0.369, 0.0},
+                                  {0.800, 0.475, 0.655}, {0.3, 0.3, 0.3}};
+
+struct FigureGeometry {
+  double bar = 22, gap = 28, left = 70, right = 20, legend = 230, top = 34, plot = 200, bottom = 46;
+};
+
+// Lays the bars out and, with a context, draws them.
+std::vector<FigureBar> DrawFigure(const Table& t, cairo_t* cr, double* width, double* height) {
+  const FigureGeometry g;
+  size_t labels = 0;
+  std::vector<std::string> all_labels;
+  for (const auto& [group, row_labels] : t.rows) {
+    labels = std::max(labels, row_labels.size());
+    for (const std::string& l : row_labels)
+      if (std::find(all_labels.begin(), all_labels.end(), l) == all_labels.end())
+        all_labels.push_back(l);
+  }
+  const double cluster = labels * g.bar + g.gap;
+  const double panel = g.top + g.plot + g.bottom;
+  *width = g.left + t.columns.size() * cluster + g.right + g.legend;
+  *height = t.rows.size() * panel + 10;
+  std::vector<FigureBar> bars;
+  auto text = [&](double x, double y, const std::string& s, double size, bool centred) {
+    if (!cr) return;
+    cairo_set_font_size(cr, size);
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, s.c_str(), &e);
+    cairo_move_to(cr, centred ? x - e.width / 2 - e.x_bearing : x, y);
+    cairo_show_text(cr, s.c_str());
+  };
+  if (cr) {
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  }
+  for (size_t p = 0; p < t.rows.size(); ++p) {
+    const auto& [group, row_labels] = t.rows[p];
+    const double y0 = p * panel + g.top, y_base = y0 + g.plot;
+    if (cr) {
+      cairo_set_source_rgb(cr, 0, 0, 0);
+      text(g.left, y0 - 12, group, 14, false);
+      cairo_set_line_width(cr, 1);
+      for (int k = 0; k <= 4; ++k) {  // 0, 25, 50, 75, 100 %
+        const double y = y_base - g.plot * k / 4.0;
+        cairo_set_source_rgb(cr, 0.85, 0.85, 0.85);
+        cairo_move_to(cr, g.left, y);
+        cairo_line_to(cr, g.left + t.columns.size() * cluster, y);
+        cairo_stroke(cr);
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        text(g.left - 36, y + 4, fmt::format("{}%", 25 * k), 11, false);
+      }
+      cairo_save(cr);
+      cairo_move_to(cr, 16, y_base - g.plot / 2 + 24);
+      cairo_rotate(cr, -M_PI / 2);
+      cairo_set_font_size(cr, 12);
+      cairo_show_text(cr, "Success");
+      cairo_restore(cr);
+    }
+    for (size_t c = 0; c < t.columns.size(); ++c) {
+      const double x0 = g.left + c * cluster + g.gap / 2;
+      if (cr) {
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        text(x0 + labels * g.bar / 2, y_base + 18, t.columns[c], 12, true);
+      }
+      for (size_t i = 0; i < row_labels.size(); ++i) {
+        const Json* row = Find(t, group, row_labels[i], t.columns[c]);
+        if (!row || !row->contains("success") || (*row)["success"].is_null()) continue;
+        FigureBar b;
+        b.panel = group;
+        b.label = row_labels[i];
+        b.column = t.columns[c];
+        b.success = (*row)["success"].get<double>();
+        const Json ci = row->contains("success_ci95") ? (*row)["success_ci95"] : Json();
+        b.low = ci.is_array() ? ci[0].get<double>() : b.success;
+        b.high = ci.is_array() ? ci[1].get<double>() : b.success;
+        b.x = x0 + i * g.bar;
+        b.width = g.bar - 4;
+        b.height = g.plot * b.success;
+        b.y = y_base - b.height;
+        bars.push_back(b);
+        if (!cr) continue;
+        const size_t colour =
+            std::find(all_labels.begin(), all_labels.end(), b.label) - all_labels.begin();
+        const double* rgb = kPalette[colour % std::size(kPalette)];
+        cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+        cairo_rectangle(cr, b.x, b.y, b.width, b.height);
+        cairo_fill(cr);
+        const double xm = b.x + b.width / 2;
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_set_line_width(cr, 1.2);
+        cairo_move_to(cr, xm, y_base - g.plot * b.low);
+        cairo_line_to(cr, xm, y_base - g.plot * b.high);
+        for (double v : {b.low, b.high}) {
+          cairo_move_to(cr, xm - 4, y_base - g.plot * v);
+          cairo_line_to(cr, xm + 4, y_base - g.plot * v);
+        }
+        cairo_stroke(cr);
+      }
+    }
+  }
+  if (cr) {
+    const double x = *width - g.legend + 10;
+    for (size_t i = 0; i < all_labels.size(); ++i) {
+      const double* rgb = kPalette[i % std::size(kPalette)];
+      cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+      cairo_rectangle(cr, x, g.top + 18 * i, 12, 12);
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0, 0, 0);
+      text(x + 18, g.top + 18 * i + 11, all_labels[i], 12, false);
+    }
+  }
+  return bars;
+}
+
 }  // namespace
+
+std::vector<FigureBar> WritePaperFigure(const std::vector<TrialRecord>& records,
+                                        const std::vector<Rating>& ratings,
+                                        const PaperTableOptions& options,
+                                        const std::filesystem::path& path) {
+  if (options.layout != PaperLayout::kAblation && options.layout != PaperLayout::kGenerators)
+    throw ResultsError("a figure is drawn for the ablation or generators layout");
+  const std::string ext = path.extension().string();
+  if (ext != ".svg" && ext != ".png")
+    throw ResultsError(fmt::format("{}: a figure is written as .svg or .png", path.string()));
+  const Table table = Build(records, ratings, options);
+  double width = 0, height = 0;
+  DrawFigure(table, nullptr, &width, &height);
+  cairo_surface_t* surface =
+      ext == ".svg" ? cairo_svg_surface_create(path.c_str(), width, height)
+                    : cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(width),
+                                                 static_cast<int>(height));
+  cairo_t* cr = cairo_create(surface);
+  const std::vector<FigureBar> bars = DrawFigure(table, cr, &width, &height);
+  cairo_destroy(cr);
+  cairo_surface_flush(surface);
+  cairo_status_t status = cairo_surface_status(surface);
+  if (status == CAIRO_STATUS_SUCCESS && ext == ".png")
+    status = cairo_surface_write_to_png(surface, path.c_str());
+  cairo_surface_finish(surface);
+  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
+  cairo_surface_destroy(surface);
+  if (status != CAIRO_STATUS_SUCCESS)
+    throw ResultsError(
+        fmt::format("{}: cannot be written: {}", path.string(), cairo_status_to_string(status)));
+  return bars;
+}
 
 PaperLayout ParsePaperLayout(std::string_view text) {
   if (text == "taskgrasp") return PaperLayout::kTaskGrasp;

@@ -11,6 +11,7 @@
 // Summarize's: success over all trials with the cluster bootstrap over
 // (object, task) pairs, PIA and Intent means.
 
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
@@ -44,5 +45,24 @@ struct PaperTableOptions {
 // than md or tex.
 std::string FormatPaperTable(const std::vector<TrialRecord>& records,
                              const std::vector<Rating>& ratings, const PaperTableOptions& options);
+
+// One bar of a figure: its panel (row group), label (variant or demos),
+// column (hand), Success with its 95 % interval (fractions) and where it was
+// drawn (pixels from the top left).
+struct FigureBar {
+  std::string panel, label, column;
+  double success = 0, low = 0, high = 0;
+  double x = 0, y = 0, width = 0, height = 0;
+};
+
+// The ablation figure: for the ablation or generators layout, one panel per
+// row group (a method), the hands along x, a bar per row label with its 95 %
+// interval, a legend; drawn with cairo as SVG or PNG by `path`'s extension.
+// Returns the bars drawn. Throws ResultsError for another layout or
+// extension, or a file that cannot be written.
+std::vector<FigureBar> WritePaperFigure(const std::vector<TrialRecord>& records,
+                                        const std::vector<Rating>& ratings,
+                                        const PaperTableOptions& options,
+                                        const std::filesystem::path& path);
 
 }  // namespace gd::results

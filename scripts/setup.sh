@@ -13,7 +13,7 @@ packages=(
   libtinyxml2-dev libcli11-dev libyaml-cpp-dev nlohmann-json3-dev libfmt-dev libspdlog-dev
   libsqlite3-dev libtbb-dev libzip-dev
   libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
-  texlive-latex-recommended
+  texlive-latex-recommended libcairo2-dev
   clang libclang-rt-14-dev
   chromium
 )

@@ -240,7 +240,7 @@ int ExportPlans(const fs::path& dir, const fs::path& out, const std::string& met
 // `report --layout`: the trials and ratings of the run, the category map from
 // its config.resolved.yaml.
 std::string PaperTable(const fs::path& dir, const std::string& layout, const std::string& format,
-                       bool show_n, bool show_interval) {
+                       bool show_n, bool show_interval, const std::vector<std::string>& figures) {
   gd::results::PaperTableOptions options;
   options.layout = gd::results::ParsePaperLayout(layout);
   options.format = gd::results::ParseTableFormat(format);
@@ -262,7 +262,13 @@ std::string PaperTable(const fs::path& dir, const std::string& layout, const std
     }
   }
   const gd::results::RunStore store = gd::results::OpenRun(dir);
-  return gd::results::FormatPaperTable(store.LoadAll(), store.LoadRatings(), options);
+  const std::vector<gd::results::TrialRecord> records = store.LoadAll();
+  const std::vector<gd::results::Rating> ratings = store.LoadRatings();
+  for (const std::string& figure : figures) {
+    gd::results::WritePaperFigure(records, ratings, options, figure);
+    std::cerr << fmt::format("wrote {}\n", figure);
+  }
+  return gd::results::FormatPaperTable(records, ratings, options);
 }
 
 // `demo check`: every problem on its own line, or one line saying what the
@@ -473,6 +479,10 @@ int main(int argc, char** argv) {
                    "suite's categories), ablation (variants), generators (demonstration sources)")
       ->check(CLI::IsMember({"taskgrasp", "dex", "ablation", "generators"}));
   report->add_flag("--n", layout_n, "With --layout: each cell's trial count");
+  std::vector<std::string> layout_figures;
+  report->add_option("--figure", layout_figures,
+                     "With --layout ablation or generators: also draw the grouped-bar figure "
+                     "(.svg or .png; repeatable)");
   report->add_flag("--ci", layout_ci,
                    "With --layout: Success and Intent with their 95 % intervals");
   report->add_option("--group-by", group_by,
@@ -781,7 +791,7 @@ int main(int argc, char** argv) {
     }
     if (survey.parsed()) return survey.Run();
     if (report->parsed() && !layout.empty()) {
-      std::cout << PaperTable(report_dir, layout, format, layout_n, layout_ci);
+      std::cout << PaperTable(report_dir, layout, format, layout_n, layout_ci, layout_figures);
       return 0;
     }
     if (report->parsed()) {

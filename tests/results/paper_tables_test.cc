@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "results/error.h"
 #include "tests/support/test_support.h"
@@ -121,6 +122,50 @@ TEST(PaperTables, AblationRowsStartWithTheFullPipelineAndGeneratorRowsAreDemoSou
   const std::string generators = FormatPaperTable(trials, {}, options);
   EXPECT_THAT(generators, HasSubstr("| Method | Demonstrations |"));
   EXPECT_THAT(generators, HasSubstr("|  | scale-drift | – | – | – | 100.0 | 100.0 | – |"));
+}
+
+// The figure's bars stand as high as their Success, in the colour of their
+// label, in both formats.
+TEST(PaperTables, TheAblationFiguresBarsAreAsHighAsTheirSuccess) {
+  std::vector<TrialRecord> trials;
+  for (const char* object : {"a", "b"}) {
+    trials.push_back(
+        Trial("allegro", "graspdreamer", object, "t", true, 1, "mini", "mini", "full"));
+    trials.push_back(Trial("allegro", "graspdreamer", object, "t", object[0] == 'a', 1, "mini",
+                           "mini", "contact=off"));
+    trials.push_back(
+        Trial("shadow", "graspdreamer", object, "t", false, 1, "mini", "mini", "full"));
+  }
+  PaperTableOptions options;
+  options.layout = PaperLayout::kAblation;
+  gd::testing::ScratchDir dir("figure");
+  const auto bars = gd::results::WritePaperFigure(trials, {}, options, dir.path() / "f.png");
+  ASSERT_EQ(bars.size(), 3u);  // shadow's contact=off has no trials
+  const cv::Mat png = cv::imread((dir.path() / "f.png").string(), cv::IMREAD_COLOR);
+  ASSERT_FALSE(png.empty());
+  auto pixel = [&](double x, double y) {
+    return png.at<cv::Vec3b>(static_cast<int>(y), static_cast<int>(x));
+  };
+  const cv::Vec3b white(255, 255, 255);
+  for (const auto& bar : bars) {
+    const double expected = bar.label == "full" && bar.column == "allegro" ? 1
+                            : bar.label == "contact=off"                   ? 0.5
+                                                                           : 0;
+    EXPECT_DOUBLE_EQ(bar.success, expected) << bar.label << " " << bar.column;
+    EXPECT_NEAR(bar.height, 200 * expected, 1e-9);
+    if (expected > 0) {  // filled, in colour (not black: away from the interval's line)
+      const cv::Vec3b inside = pixel(bar.x + 2, bar.y + bar.height / 2);
+      EXPECT_NE(inside, white);
+      EXPECT_NE(inside, cv::Vec3b(0, 0, 0));
+      EXPECT_EQ(pixel(bar.x + 2, bar.y - 6), white);
+    }
+  }
+  EXPECT_NE(pixel(bars[0].x + 2, bars[0].y + 5),
+            pixel(bars[1].x + 2, bars[1].y + bars[1].height - 5));
+  gd::results::WritePaperFigure(trials, {}, options, dir.path() / "f.svg");
+  EXPECT_THAT(gd::testing::ReadFile(dir.path() / "f.svg"), HasSubstr("<svg"));
+  EXPECT_THROW(gd::results::WritePaperFigure(trials, {}, options, dir.path() / "f.jpg"),
+               gd::results::ResultsError);
 }
 
 // Each layout's LaTeX, in a document with booktabs, compiles with pdflatex.
