@@ -43,6 +43,7 @@
 #include "results/paper_tables.h"
 #include "results/run_dir.h"
 #include "results/run_store.h"
+#include "results/sheets.h"
 #include "results/tables.h"
 
 namespace {
@@ -505,6 +506,40 @@ int main(int argc, char** argv) {
   export_plans->add_option("--method", export_method, "Only this method's trials");
   export_plans->add_option("--variant", export_variant, "Only this variant's trials");
 
+  CLI::App* sheet = app.add_subcommand(
+      "sheet",
+      "Real-robot and manipulation sheets: a CSV template out, filled sheets in as "
+      "the paper's Tables III and IV (docs/sheets.md)");
+  sheet->require_subcommand(1);
+  CLI::App* sheet_make =
+      sheet->add_subcommand("make", "Write a CSV template to fill in at the robot");
+  std::string sheet_kind = "grasp", sheet_out;
+  gd::results::SheetRequest sheet_request;
+  sheet_make
+      ->add_option("--kind", sheet_kind, "grasp (object x trial) or manipulation (task x stage)")
+      ->check(CLI::IsMember({"grasp", "manipulation"}))
+      ->capture_default_str();
+  sheet_make->add_option("--methods", sheet_request.methods, "Method names")
+      ->required()
+      ->delimiter(',');
+  sheet_make
+      ->add_option("--items", sheet_request.items,
+                   "grasp: object names; manipulation: task:object pairs (comma-separated)")
+      ->required()
+      ->delimiter(',');
+  sheet_make->add_option("--trials", sheet_request.trials, "Trials per item and method")
+      ->capture_default_str();
+  sheet_make->add_option("--out", sheet_out, "The CSV file to write")->required();
+  CLI::App* sheet_ingest =
+      sheet->add_subcommand("ingest", "Check a filled sheet and print its table");
+  std::string sheet_file, sheet_format = "md";
+  sheet_ingest->add_option("FILE", sheet_file, "A filled sheet")
+      ->required()
+      ->check(CLI::ExistingFile);
+  sheet_ingest->add_option("--format", sheet_format, "md or tex")
+      ->check(CLI::IsMember({"md", "tex"}))
+      ->capture_default_str();
+
   CLI::App* merge = app.add_subcommand("merge", "Merge shard outputs into one run");
   std::vector<std::string> merge_dirs;
   std::string merge_out;
@@ -805,6 +840,21 @@ int main(int argc, char** argv) {
         if (!ablation.empty())
           std::cout << "\nAblations, paired against the full pipeline:\n\n" << ablation;
       }
+      return 0;
+    }
+    if (sheet_make->parsed()) {
+      sheet_request.kind = sheet_kind == "grasp" ? gd::results::SheetKind::kGrasp
+                                                 : gd::results::SheetKind::kManipulation;
+      const std::string text = gd::results::MakeSheet(sheet_request);
+      std::ofstream file(sheet_out);
+      if (!(file << text) || !file.flush())
+        throw std::runtime_error(fmt::format("{}: cannot be written", sheet_out));
+      std::cerr << fmt::format("wrote {}\n", sheet_out);
+      return 0;
+    }
+    if (sheet_ingest->parsed()) {
+      std::cout << gd::results::FormatSheetTable(gd::results::ReadSheet(sheet_file),
+                                                 gd::results::ParseTableFormat(sheet_format));
       return 0;
     }
     if (export_plans->parsed()) {
