@@ -104,8 +104,8 @@ Eigen::Vector3d Vector3At(const YAML::Node& node, const std::string& source,
   return v;
 }
 
-// Inertia.yaml (the workshop tools' format, SI): OBJECT: {MASS, COM_WRT_MESH,
-// INERTIA_WRT_COM, GRASP_WRT_MESH}; the grasp frame is not read.
+}  // namespace
+
 MassProperties ReadInertiaYaml(const fs::path& path) {
   const std::string source = path.string();
   const YAML::Node doc = LoadYaml(ReadFileBytes(path), source);
@@ -135,6 +135,8 @@ MassProperties ReadInertiaYaml(const fs::path& path) {
   }
   return mass;
 }
+
+namespace {
 
 // The mesh with vertices at the same position merged: readers that keep
 // texture seams (OBJ) split a surface where its UVs do.

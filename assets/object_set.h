@@ -64,6 +64,12 @@ std::optional<double> MetersPerUnit(const std::string& name);
 // file and line for a unit it does not know or a header that never ends.
 std::optional<double> PlyHeaderLengthUnit(const std::filesystem::path& path, std::string* stated);
 
+// Inertia.yaml (the workshop tools' format, SI): OBJECT: {MASS kg,
+// COM_WRT_MESH m, INERTIA_WRT_COM kg m², GRASP_WRT_MESH}; the grasp frame is
+// not read. Throws gd::InputError naming the file, line and key for a
+// missing or non-numeric value, an unsymmetric or unphysical tensor.
+MassProperties ReadInertiaYaml(const std::filesystem::path& path);
+
 // The bodies of `mesh`: its triangles grouped by shared vertices, each body a
 // mesh of its own with only the vertices it uses, numbered in order of their
 // lowest vertex index (as the workshop tools' segmentation labels are) and

@@ -71,6 +71,10 @@ seed dexgraspnet_fuzz ""
 seed taskgrasp_fuzz ""
 seed predictions_fuzz ""
 seed ratings_fuzz ""
+seed imported_fuzz ""
+seed sheet_fuzz ""
+mapfile -t inertia < <(files 'Inertia.yaml')
+seed object_fuzz 01 "${inertia[@]}"
 seed urdf_fuzz 00 "${xml[@]}"
 for f in "${urdf[@]}"; do { printf '\x01'; cat "$f"; } >"$build/seeds/urdf_fuzz/urdf_$(basename "$f")"; done
 
