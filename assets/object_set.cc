@@ -95,6 +95,7 @@ void CollectObjects(const fs::path& root, const fs::path& folder, int depth,
 
 Eigen::Vector3d Vector3At(const YAML::Node& node, const std::string& source,
                           const std::string& key) {
+  if (!node.IsDefined()) FailAtKey(source, node, key, "missing: expected [x, y, z]");
   if (!node.IsSequence() || node.size() != 3)
     FailAtKey(source, node, key, fmt::format("expected [x, y, z], found '{}'", YamlText(node)));
   Eigen::Vector3d v;
@@ -109,14 +110,16 @@ Eigen::Vector3d Vector3At(const YAML::Node& node, const std::string& source,
 MassProperties ReadInertiaYaml(const fs::path& path) {
   const std::string source = path.string();
   const YAML::Node doc = LoadYaml(ReadFileBytes(path), source);
+  if (!doc.IsMap()) FailAtKey(source, doc, "", "expected a mapping with the key OBJECT");
   const YAML::Node object = doc["OBJECT"];
-  if (!object.IsMap())
+  if (!object.IsDefined() || !object.IsMap())
     FailAtKey(source, doc, "OBJECT", "expected a mapping with MASS, COM_WRT_MESH, INERTIA_WRT_COM");
   MassProperties mass;
   mass.mass_kg = YamlNumberIn<double>(object["MASS"], source, "OBJECT.MASS", 1e-6, 1e4, "kg");
   mass.p_OC = Vector3At(object["COM_WRT_MESH"], source, "OBJECT.COM_WRT_MESH");
   const YAML::Node inertia = object["INERTIA_WRT_COM"];
   const std::string key = "OBJECT.INERTIA_WRT_COM";
+  if (!inertia.IsDefined()) FailAtKey(source, inertia, key, "missing: expected a 3x3 matrix");
   if (!inertia.IsSequence() || inertia.size() != 3)
     FailAtKey(source, inertia, key,
               fmt::format("expected a 3x3 matrix, found '{}'", YamlText(inertia)));

@@ -155,6 +155,10 @@ TEST(ObjectSet, AnUnphysicalInertiaFileIsRefusedNamingTheKey) {
   const std::string error = InputErrorOf([&] { ObjectSet(dir.path()).LoadObject("t"); });
   EXPECT_THAT(error, HasSubstr("Inertia.yaml: line 4: key 'OBJECT.INERTIA_WRT_COM'"));
   EXPECT_THAT(error, HasSubstr("principal moments [1 1 5]"));
+  // A key spelt wrong is missing (the fuzzer found it escaping as a yaml-cpp error).
+  WriteFile(dir.path() / "t" / "Inertia.yaml", "OBJECT:\n  MASS: 0.5\n  COM_WZT_MESH: [0, 0, 0]\n");
+  EXPECT_THAT(InputErrorOf([&] { ObjectSet(dir.path()).LoadObject("t"); }),
+              HasSubstr("key 'OBJECT.COM_WRT_MESH': missing: expected [x, y, z]"));
 }
 
 // The colliding geoms of an object MJCF, in its root body's frame, each a
