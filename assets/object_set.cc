@@ -83,9 +83,17 @@ ObjectSource DetectSource(const fs::path& folder) {
 
 void CollectObjects(const fs::path& root, const fs::path& folder, int depth,
                     std::vector<std::string>& codes) {
-  if (depth > 0 && !DetectSource(folder).form.empty()) {
-    codes.push_back(fs::relative(folder, root).generic_string());
-    return;
+  if (depth > 0) {
+    bool object = true;
+    try {
+      object = !DetectSource(folder).form.empty();
+    } catch (const InputError&) {
+      // An ambiguous folder is an object whose loading says why.
+    }
+    if (object) {
+      codes.push_back(fs::relative(folder, root).generic_string());
+      return;
+    }
   }
   if (depth >= 6) return;
   std::error_code ec;
@@ -363,7 +371,7 @@ void ResolveUnit(const std::optional<fs::path>& metadata, RealObject& object) {
       const std::optional<double> unit = PlyHeaderLengthUnit(file, &words);
       if (!unit) continue;
       if (stated && *stated != *unit) {
-        throw InputError(fmt::format("{}: its header states length unit '{}', but {} does not",
+        throw InputError(fmt::format("{}: its header states length unit '{}', unlike {}",
                                      file.string(), words, stated_source));
       }
       stated = unit;

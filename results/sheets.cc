@@ -123,6 +123,7 @@ Sheet ReadSheet(const std::filesystem::path& path) {
   if (!std::getline(in, text))
     throw ResultsError(fmt::format("{}: empty: expected a header line", file));
   if (!text.empty() && text.back() == '\r') text.pop_back();
+  if (text.rfind("\xEF\xBB\xBF", 0) == 0) text.erase(0, 3);  // spreadsheets' "CSV UTF-8"
   const std::vector<std::string> header = SplitCsvLine(text);
   Sheet sheet;
   if (header == kManipulationHeader) {

@@ -165,6 +165,11 @@ HumanMotion ExtractHumanMotion(const PipelineOptions& options, const PipelineInp
 
   if (options.registration_source == "object_poses")
     return ThroughObjectPoses(options, input, motion);
+  if (!(bundle.camera.fx > 0) || bundle.camera.width < 1) {
+    throw InputError(
+        "the demonstration's camera is unknown (all zero): only registration through its object "
+        "poses (registration: object_poses) can place it in the scene");
+  }
 
   // The video's pixel grid seen through the observation's camera: a generated
   // video starts from the observation image, at its own resolution.

@@ -207,22 +207,55 @@ int ExportPlans(const fs::path& dir, const fs::path& out, const std::string& met
                 const std::string& variant) {
   std::string text;
   int lines = 0;
+  // (object, task, hand, seed) -> the trial exported for it: two would make the import ambiguous.
+  std::map<std::string, std::string> exported;
   for (const gd::results::TrialRecord& r : gd::results::OpenRun(dir).LoadAll()) {
     if ((!method.empty() && r.method != method) || (!variant.empty() && r.variant != variant) ||
         r.details_json.empty())
       continue;
-    const nlohmann::json details = nlohmann::json::parse(r.details_json);
-    if (!details.contains("grasp_W")) continue;
+    auto fail = [&](const std::string& what) {
+      throw gd::InputError(
+          fmt::format("{}: trial {}: details: {}", dir.string(), r.trial_id, what));
+    };
+    nlohmann::json details;
+    try {
+      details = nlohmann::json::parse(r.details_json);
+    } catch (const nlohmann::json::exception& e) {
+      fail(e.what());
+    }
+    if (!details.is_object() || !details.contains("grasp_W")) continue;
+    const nlohmann::json& grasp = details["grasp_W"];
+    const nlohmann::json pose =
+        grasp.is_object() && grasp.contains("pose") ? grasp["pose"] : nlohmann::json();
+    if (!pose.is_array() || pose.size() != 7 ||
+        !std::all_of(pose.begin(), pose.end(),
+                     [](const nlohmann::json& v) { return v.is_number(); }))
+      fail("grasp_W.pose: expected 7 numbers");
+    if (!grasp.contains("joints") || !grasp["joints"].is_object())
+      fail("grasp_W.joints: expected an object");
     gd::assets::ImportedGrasp g;
     g.object = r.object;
     g.task = r.task;
     g.hand = r.hand;
-    const std::vector<double> pose = details["grasp_W"]["pose"];
-    g.X_OR.translation() << pose[0], pose[1], pose[2];
-    g.X_OR.linear() = Eigen::Quaterniond(pose[3], pose[4], pose[5], pose[6]).toRotationMatrix();
-    for (const auto& [name, value] : details["grasp_W"]["joints"].items())
+    g.X_OR.translation() << pose[0].get<double>(), pose[1].get<double>(), pose[2].get<double>();
+    g.X_OR.linear() = Eigen::Quaterniond(pose[3].get<double>(), pose[4].get<double>(),
+                                         pose[5].get<double>(), pose[6].get<double>())
+                          .normalized()
+                          .toRotationMatrix();
+    for (const auto& [name, value] : grasp["joints"].items()) {
+      if (!value.is_number()) fail("grasp_W.joints." + name + ": expected a number");
       g.joints.emplace_back(name, value.get<double>());
-    if (details.contains("seed_index")) g.seed_index = details["seed_index"].get<int>();
+    }
+    if (details.contains("seed_index") && details["seed_index"].is_number_integer())
+      g.seed_index = details["seed_index"].get<int>();
+    const std::string key =
+        fmt::format("{}|{}|{}|{}", g.object, g.task, g.hand, g.seed_index.value_or(0));
+    if (const auto [it, added] = exported.emplace(key, r.trial_id); !added) {
+      throw gd::InputError(fmt::format(
+          "{}: trials {} and {} are both for object '{}', task '{}', hand '{}': choose one row "
+          "with --method and --variant",
+          dir.string(), it->second, r.trial_id, g.object, g.task, g.hand));
+    }
     text += gd::assets::ImportedGraspLine(g) + "\n";
     ++lines;
   }

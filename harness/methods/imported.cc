@@ -35,7 +35,8 @@ class ImportedMethod : public Method {
     plan.grasp.X_WR = grasp->X_OR;  // W is the object frame O (harness/method.h)
     try {
       // No joints: a pose-only grasp, closed at the pose (GraspPlan).
-      if (!grasp->joints.empty()) plan.grasp.q = input.hand->JointsFromNamed(grasp->joints, "");
+      if (!grasp->joints.empty())
+        plan.grasp.q = input.hand->JointsFromNamed(grasp->joints, "imported");
     } catch (const InputError& e) {
       return MethodResult::Failure(
           "invalid_input", fmt::format("{}: line {}: {}", file_.string(), grasp->line, e.what()));

@@ -136,6 +136,18 @@ TEST(ObjectSet, MeasuresTheHullThatFillsAConcavityAndWarns) {
   EXPECT_THAT(object.warnings[0], HasSubstr("17% larger"));
 }
 
+TEST(ObjectSet, AnAmbiguousFolderIsListedAndItsLoadingSaysWhy) {
+  ScratchDir dir("object-ambiguous");
+  WriteFile(dir.path() / "a" / "one.xml", "<mujoco/>");
+  WriteFile(dir.path() / "a" / "two.urdf", "<robot/>");
+  WriteFile(dir.path() / "b" / "mesh.ply",
+            AsciiPly({gd::testing::BoxMesh({0, 0, 0}, {1, 1, 1})}, ""));
+  const ObjectSet set(dir.path());
+  EXPECT_EQ(set.ObjectCodes(), (std::vector<std::string>{"a", "b"}));
+  EXPECT_THAT(InputErrorOf([&] { set.LoadObject("a"); }),
+              HasSubstr("2 model files (one.xml, two.urdf, ...): expected one MJCF or URDF"));
+}
+
 TEST(ObjectSet, AUnitTheMetadataAndTheHeaderDisagreeOnIsAnError) {
   ScratchDir dir("object-unit");
   WriteFile(dir.path() / "t" / "mesh.ply",

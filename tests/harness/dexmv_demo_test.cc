@@ -129,6 +129,13 @@ protocol: {{name: dexgraspnet, test_time: 0.3, settle_time: 0.1}}
                 HasSubstr("through the demonstration's object poses (estimate:dexmv)"));
   }
   EXPECT_EQ(planned, 1);
+  // The default registration cannot place a recording whose camera is unknown, and says so.
+  options.out = dir.path() / "default";
+  const std::string full = yaml.substr(0, yaml.find(", pipeline:")) + "}\nprotocol: dexgraspnet\n";
+  gd::harness::RunSuite(gd::harness::ParseSuite(full, "full.yaml", dir.path()), options);
+  for (const auto& r : gd::results::RunStore::Open(options.out / "results.sqlite").LoadAll())
+    if (r.task == "pick up")
+      EXPECT_THAT(r.reason, HasSubstr("the demonstration's camera is unknown"));
 }
 
 // The synthetic generator's object poses are its truth: the variant that
