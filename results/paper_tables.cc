@@ -213,25 +213,6 @@ std::string Markdown(const Table& t, const PaperTableOptions& options) {
   return out;
 }
 
-std::string EscapeLatex(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    if (std::string("&%$#_{}").find(c) != std::string::npos) {
-      out += '\\';
-      out += c;
-    } else if (c == '~') {
-      out += "\\textasciitilde{}";
-    } else if (c == '^') {
-      out += "\\textasciicircum{}";
-    } else if (c == '\\') {
-      out += "\\textbackslash{}";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 std::string Latex(const Table& t, const PaperTableOptions& options) {
   const bool grouped = !t.headers.group.empty();
   const int lead = grouped ? 2 : 1;

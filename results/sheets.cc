@@ -29,13 +29,7 @@ void CheckName(const std::string& name, const char* what) {
 std::string Percent(int n, int d) { return d == 0 ? "–" : fmt::format("{:.1f}", 100.0 * n / d); }
 
 std::string Escape(const std::string& text, TableFormat format) {
-  if (format != TableFormat::kLatex) return text;
-  std::string out;
-  for (char c : text) {
-    if (std::string("&%$#_{}").find(c) != std::string::npos) out += '\\';
-    out += c;
-  }
-  return out;
+  return format == TableFormat::kLatex ? EscapeLatex(text) : EscapeMarkdown(text);
 }
 
 // A grid of strings as md or a booktabs tabular; `groups` (name, width)

@@ -140,42 +140,6 @@ std::vector<std::string> Cells(const Json* row, std::string_view dash, bool huma
   return cells;
 }
 
-std::string EscapeMarkdown(const std::string& text) {
-  std::string out;
-  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
-  return out;
-}
-
-std::string EscapeLatex(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-      case '%':
-      case '$':
-      case '#':
-      case '_':
-      case '{':
-      case '}':
-        out += '\\';
-        out += c;
-        break;
-      case '~':
-        out += "\\textasciitilde{}";
-        break;
-      case '^':
-        out += "\\textasciicircum{}";
-        break;
-      case '\\':
-        out += "\\textbackslash{}";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
-
 std::string Markdown(const Grid& grid) {
   std::string header = "| Method |", rule = "| :--- |";
   for (const Column& column : grid.columns) {
@@ -278,6 +242,42 @@ std::string Csv(const Json& rows) {
 }
 
 }  // namespace
+
+std::string EscapeMarkdown(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string EscapeLatex(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
+        out += '\\';
+        out += c;
+        break;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
 
 TableFormat ParseTableFormat(std::string_view text) {
   if (text == "md") return TableFormat::kMarkdown;
