@@ -41,8 +41,9 @@ std::vector<ImportedGrasp> ReadImportedGrasps(const std::filesystem::path& path)
       Fail(path, line, "", fmt::format("expected one JSON object per line: {}", e.what()));
     }
     if (!j.is_object()) Fail(path, line, "", "expected a JSON object, found " + Found(j));
-    static const std::set<std::string> kKeys = {"schema", "object", "task",       "hand",  "pose",
-                                                "joints", "score",  "seed_index", "source"};
+    static const std::set<std::string> kKeys = {"schema",     "object",   "task",   "hand",
+                                                "pose",       "grasp_id", "joints", "score",
+                                                "seed_index", "scale",    "source"};
     for (const auto& [key, value] : j.items())
       if (!kKeys.count(key)) Fail(path, line, key, "unknown key (docs/imported.md lists the keys)");
     ImportedGrasp g;
@@ -58,13 +59,22 @@ std::vector<ImportedGrasp> ReadImportedGrasps(const std::filesystem::path& path)
     };
     g.object = text_of("object", true);
     g.task = text_of("task", false);
-    g.hand = text_of("hand", true);
+    g.hand = text_of("hand", false);
+    if (j.contains("grasp_id")) {
+      if (j.contains("pose") || j.contains("joints"))
+        Fail(path, line, "grasp_id", "a line gives a candidate's grasp_id or a pose, not both");
+      if (!j["grasp_id"].is_number_integer() || j["grasp_id"].get<int64_t>() < 0 ||
+          j["grasp_id"].get<int64_t>() > 1000000)
+        Fail(path, line, "grasp_id",
+             "expected a candidate id (an integer >= 0), found " + Found(j["grasp_id"]));
+      g.grasp_id = j["grasp_id"].get<int>();
+    }
     const Json& pose = j.contains("pose") ? j["pose"] : Json();
     const char* pose_form = "7 numbers [x, y, z, qw, qx, qy, qz] (m, a unit quaternion)";
-    if (!pose.is_array() || pose.size() != 7)
+    if (!g.grasp_id && (!pose.is_array() || pose.size() != 7))
       Fail(path, line, "pose", fmt::format("expected {}, found {}", pose_form, Found(pose)));
-    double p[7];
-    for (int i = 0; i < 7; ++i) {
+    double p[7] = {0, 0, 0, 1, 0, 0, 0};
+    for (int i = 0; i < 7 && !g.grasp_id; ++i) {
       if (!pose[i].is_number() || !std::isfinite(pose[i].get<double>()))
         Fail(path, line, "pose", fmt::format("expected {}, found {}", pose_form, Found(pose)));
       p[i] = pose[i].get<double>();
@@ -74,7 +84,7 @@ std::vector<ImportedGrasp> ReadImportedGrasps(const std::filesystem::path& path)
       Fail(path, line, "pose", fmt::format("the quaternion has norm {:.6f}, expected 1", q.norm()));
     g.X_OR.translation() << p[0], p[1], p[2];
     g.X_OR.linear() = q.normalized().toRotationMatrix();
-    const Json& joints = j.contains("joints") ? j["joints"] : Json();
+    const Json& joints = j.contains("joints") || !g.grasp_id ? j["joints"] : Json::object();
     if (!joints.is_object())
       Fail(path, line, "joints",
            "expected an object of joint name to angle, found " + Found(joints));
@@ -95,6 +105,12 @@ std::vector<ImportedGrasp> ReadImportedGrasps(const std::filesystem::path& path)
              "expected an integer in [0, 1000], found " + Found(j["seed_index"]));
       g.seed_index = j["seed_index"].get<int>();
     }
+    if (j.contains("scale")) {
+      if (!j["scale"].is_number() || !(j["scale"].get<double>() > 0) ||
+          !std::isfinite(j["scale"].get<double>()))
+        Fail(path, line, "scale", "expected a positive number, found " + Found(j["scale"]));
+      g.scale = j["scale"].get<double>();
+    }
     grasps.push_back(std::move(g));
   }
   if (grasps.empty()) throw InputError(fmt::format("{}: holds no grasp", path.string()));
@@ -103,13 +119,17 @@ std::vector<ImportedGrasp> ReadImportedGrasps(const std::filesystem::path& path)
 
 const ImportedGrasp* FindImportedGrasp(const std::vector<ImportedGrasp>& grasps,
                                        const std::string& object, const std::string& task,
-                                       const std::string& hand, int seed_index) {
+                                       const std::string& hand, int seed_index, double scale) {
   const ImportedGrasp* best = nullptr;
   auto rank = [&](const ImportedGrasp& g) {
     return std::make_pair(g.seed_index == seed_index, g.score.value_or(-INFINITY));
   };
   for (const ImportedGrasp& g : grasps) {
-    if (g.object != object || g.task != task || g.hand != hand) continue;
+    if (g.object != object || (!g.task.empty() && g.task != task) ||
+        (!g.hand.empty() && g.hand != hand))
+      continue;
+    // DexGraspNet's scales are given to two or three digits.
+    if (g.scale && std::abs(*g.scale - scale) > 1e-3 * scale) continue;
     if (!best || rank(g) > rank(*best)) best = &g;
   }
   return best;
@@ -119,14 +139,19 @@ std::string ImportedGraspLine(const ImportedGrasp& grasp) {
   nlohmann::ordered_json j;
   j["object"] = grasp.object;
   if (!grasp.task.empty()) j["task"] = grasp.task;
-  j["hand"] = grasp.hand;
-  const Eigen::Quaterniond q(grasp.X_OR.linear());
-  const Eigen::Vector3d t = grasp.X_OR.translation();
-  j["pose"] = {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()};
-  j["joints"] = nlohmann::ordered_json::object();
-  for (const auto& [name, value] : grasp.joints) j["joints"][name] = value;
+  if (!grasp.hand.empty()) j["hand"] = grasp.hand;
+  if (grasp.grasp_id) {
+    j["grasp_id"] = *grasp.grasp_id;
+  } else {
+    const Eigen::Quaterniond q(grasp.X_OR.linear());
+    const Eigen::Vector3d t = grasp.X_OR.translation();
+    j["pose"] = {t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z()};
+    j["joints"] = nlohmann::ordered_json::object();
+    for (const auto& [name, value] : grasp.joints) j["joints"][name] = value;
+  }
   if (grasp.score) j["score"] = *grasp.score;
   if (grasp.seed_index) j["seed_index"] = *grasp.seed_index;
+  if (grasp.scale) j["scale"] = *grasp.scale;
   return j.dump();
 }
 

@@ -90,6 +90,9 @@ struct MethodInput {
   // What the robot's camera sees before it acts (frame C, X_WC), for methods
   // that declare kObservation; its mask is the perception it names.
   const assets::Observation* observation = nullptr;
+  // The object's scale in this unit (DexGraspNet's records carry one; 1 for
+  // objects in their own units): its size, which a robot sees.
+  double object_scale = 1;
   int seed_index = 0;  // which of the suite's `seeds`
   uint64_t seed = 0;   // derived from the trial id: the trial's randomness
 

@@ -9,19 +9,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "assets/error.h"
+#include "render/figures.h"
 
 namespace gd::harness {
 namespace {
-
-// Colour-blind-safe hues (Okabe and Ito), then grey for what has no part.
-constexpr std::array<std::array<uint8_t, 3>, 7> kPalette = {{{230, 159, 0},
-                                                             {86, 180, 233},
-                                                             {0, 158, 115},
-                                                             {240, 228, 66},
-                                                             {0, 114, 178},
-                                                             {213, 94, 0},
-                                                             {204, 121, 167}}};
-constexpr std::array<uint8_t, 3> kUnlabelled = {150, 150, 150};
 
 // The object's triangles grouped by part: per piece, or per face when the
 // labels are per face (faces numbered through the pieces in order).
@@ -58,8 +49,9 @@ PartFigure RenderPartFigure(const assets::DexGraspNetObject& object,
   Eigen::AlignedBox3d box;
   int next = 0;
   for (const auto& [part, mesh] : MeshPerPart(object)) {
-    const std::array<uint8_t, 3> colour =
-        part.empty() ? kUnlabelled : kPalette[next++ % kPalette.size()];
+    const Eigen::Vector3d rgb = part.empty() ? render::kUnlabelledRgb : render::PartColour(next++);
+    std::array<uint8_t, 3> colour;
+    for (int c = 0; c < 3; ++c) colour[c] = static_cast<uint8_t>(std::lround(255 * rgb[c]));
     figure.legend.emplace_back(part.empty() ? "(no part)" : part, colour);
     surfaces.push_back({mesh, Eigen::Vector3d(colour[0], colour[1], colour[2]) / 255.0,
                         static_cast<int>(surfaces.size())});

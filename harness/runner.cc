@@ -86,6 +86,7 @@ class RunContext {
     input.stored_grasp = stored;
     if (!object.candidates_X_WT.empty()) input.candidates_X_WT = &object.candidates_X_WT;
     if (object.support_z) input.support_z = trial.scale * *object.support_z;
+    input.object_scale = trial.scale;
     input.seed_index = trial.seed_index;
     input.seed = trial.seed;
     if (!object.pieces.empty()) input.oracle.pieces_W = &ScaledPieces(trial, object);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <tuple>
 
 #include "assets/error.h"
@@ -71,6 +72,46 @@ void WriteLabelPng(const fs::path& path, const render::RaycastImage& image) {
     std::fill_n(shifted.rgb.begin() + 3 * i, 3, value);
   }
   render::WriteRgbPng(path, shifted);
+}
+
+// The lowest point of `geoms` with every joint at qpos0 (the object at rest:
+// W is its frame then), m; nullopt without geoms. Mesh geoms by their
+// vertices, others by their bounding sphere.
+std::optional<double> LowestPointAtRest(const mjModel* m, mjData* d,
+                                        const std::vector<int>& geoms) {
+  if (geoms.empty()) return std::nullopt;
+  std::copy_n(m->qpos0, m->nq, d->qpos);
+  mj_kinematics(m, d);
+  double lowest = INFINITY;
+  for (int g : geoms) {
+    const Eigen::Map<const Eigen::Vector3d> p(d->geom_xpos + 3 * g);
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> R(d->geom_xmat + 9 * g);
+    const int mesh = m->geom_dataid[g];
+    if (m->geom_type[g] != mjGEOM_MESH || mesh < 0) {
+      lowest = std::min(lowest, p.z() - m->geom_rbound[g]);
+      continue;
+    }
+    for (int v = 0; v < m->mesh_vertnum[mesh]; ++v) {
+      const float* x = m->mesh_vert + 3 * (m->mesh_vertadr[mesh] + v);
+      lowest = std::min(lowest, (p + R * Eigen::Vector3d(x[0], x[1], x[2])).z());
+    }
+  }
+  return lowest;
+}
+
+// The hand-object contacts at `d`'s poses (after mj_fwdPosition).
+std::vector<Eigen::Vector3d> HandObjectContacts(const mjData* d, const std::vector<int>& labels) {
+  std::vector<Eigen::Vector3d> points;
+  auto is_object = [&](int g) {
+    return labels[g] == render::kLabelObject || labels[g] == render::kLabelTaskPart;
+  };
+  for (int i = 0; i < d->ncon; ++i) {
+    const mjContact& c = d->contact[i];
+    const bool hand_object = (labels[c.geom1] == render::kLabelHand && is_object(c.geom2)) ||
+                             (labels[c.geom2] == render::kLabelHand && is_object(c.geom1));
+    if (hand_object) points.emplace_back(c.pos[0], c.pos[1], c.pos[2]);
+  }
+  return points;
 }
 
 }  // namespace
@@ -192,44 +233,94 @@ void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
     const assets::CompiledScene& scene = *input.scene;
     const mjModel* m = scene.model.get();
     mjData* d = r.data.get();
+    const std::vector<int> object_geoms =
+        input.scene_has_object ? scene.layout.object_geoms : std::vector<int>();
+    const bool cloud =
+        input.cloud_W != nullptr && input.cloud_rgb != nullptr && input.cloud_W->cols() > 0;
+    render::FigureDecor decor;
+    std::set<std::string> part_names(input.piece_labels.begin(), input.piece_labels.end());
+    part_names.erase("");
+    for (size_t i = 0; i < input.piece_labels.size() && i < object_geoms.size(); ++i) {
+      const auto part = part_names.find(input.piece_labels[i]);
+      if (part != part_names.end())
+        decor.geom_rgb[object_geoms[i]] =
+            render::PartColour(static_cast<int>(std::distance(part_names.begin(), part)));
+    }
+    decor.ground_z = LowestPointAtRest(m, d, object_geoms);
+    if (!decor.ground_z && cloud) decor.ground_z = input.cloud_W->row(2).minCoeff();
+
     CopyPose(m, *input.final_state, d);
     if (spec.state == "grasp") {
       if (!input.grasp) throw InputError("render.state: grasp, but the trial has no grasp");
       assets::SetHandState(scene, *input.grasp, d);
     }
-    mj_kinematics(m, d);
-    mj_camlight(m, d);
+    mj_fwdPosition(m, d);  // kinematics and the contacts to mark
     info["platform"] = r.renderer->description();
     const std::vector<int> labels = render::GeomLabels(scene, input.part_geoms);
-    const auto [center, radius] = render::BoundingBall(m, d, scene.layout.object_geoms);
+    Eigen::Vector3d center;
+    double radius = 0;
+    if (object_geoms.empty() && cloud) {
+      const Eigen::Vector3d lo = input.cloud_W->rowwise().minCoeff(),
+                            hi = input.cloud_W->rowwise().maxCoeff();
+      center = (lo + hi) / 2;
+      radius = (hi - lo).norm() / 2;
+    } else {
+      std::tie(center, radius) = render::BoundingBall(m, d, object_geoms);
+    }
+    decor.ground_center_W = center;
+    decor.ground_half_extent_m = 4 * radius;
+    if (scene.layout.support_geom >= 0) decor.hidden_geoms.push_back(scene.layout.support_geom);
+    if (!input.scene_has_object)
+      decor.hidden_geoms.insert(decor.hidden_geoms.end(), scene.layout.object_geoms.begin(),
+                                scene.layout.object_geoms.end());
+    const std::vector<Eigen::Vector3d> contacts = HandObjectContacts(d, labels);
+    info["contacts_marked"] = contacts.size();
+    const int point_px = std::max(1, spec.width / 320);
+    const int marker_px = std::max(3, spec.width / 120);
     const assets::CameraIntrinsics k =
         render::CenteredIntrinsics(spec.width, spec.height, spec.fovy_deg);
     const fs::path dir = input.out / "renders" / input.trial_id;
     for (const render::RigCamera& camera :
          render::OrbitRig(center, radius, spec.cameras, k, spec.margin)) {
-      const render::RaycastImage image = r.renderer->Render(d, camera, &labels);
+      render::RaycastImage image = r.renderer->Render(d, camera, &labels, {}, &decor);
+      if (cloud && object_geoms.empty())
+        render::DrawPoints(image, camera, *input.cloud_W, *input.cloud_rgb, point_px);
+      render::DrawMarkers(image, camera, contacts, {0.85, 0.05, 0.05}, marker_px);
       const fs::path base = dir / camera.name;
       render::WriteRgbPng(base.string() + ".png", image);
       files.push_back((fs::path("renders") / input.trial_id / (camera.name + ".png")).string());
+      if (!spec.depth && !spec.labels) continue;
+      const render::RaycastImage plain = r.renderer->Render(d, camera, &labels);
       if (spec.depth) {
-        render::WriteDepthPng(base.string() + "_depth.png", image);
+        render::WriteDepthPng(base.string() + "_depth.png", plain);
         files.push_back(
             (fs::path("renders") / input.trial_id / (camera.name + "_depth.png")).string());
       }
       if (spec.labels) {
-        WriteLabelPng(base.string() + "_label.png", image);
+        WriteLabelPng(base.string() + "_label.png", plain);
         files.push_back(
             (fs::path("renders") / input.trial_id / (camera.name + "_label.png")).string());
       }
     }
     if (!input.matches.empty() && input.grasp) {
+      // TaskGrasp's figure: the scan as points where there is one, the grasp
+      // and its matches open, in the paper's colours.
       std::vector<assets::HandState> grasps = {*input.grasp};
       grasps.insert(grasps.end(), input.matches.begin(), input.matches.end());
+      render::FigureDecor figure = decor;
+      if (cloud)
+        figure.hidden_geoms.insert(figure.hidden_geoms.end(), object_geoms.begin(),
+                                   object_geoms.end());
+      std::vector<Eigen::Vector3d> tints = render::TaskGraspFigureTints();
+      for (size_t i = tints.size(); i < grasps.size(); ++i)
+        tints.push_back(render::FigureTint(int(i)));
       for (const render::RigCamera& camera :
            render::OrbitRig(center, radius, spec.cameras, k, spec.margin)) {
+        render::RaycastImage image =
+            render::RenderGraspsFigure(*r.renderer, scene, grasps, camera, d, tints, &figure);
+        if (cloud) render::DrawPoints(image, camera, *input.cloud_W, *input.cloud_rgb, point_px);
         const std::string name = camera.name + "_matches.png";
-        render::WriteRgbPng(dir / name,
-                            render::RenderGraspsFigure(*r.renderer, scene, grasps, camera, d));
+        render::WriteRgbPng(dir / name, image);
         files.push_back((fs::path("renders") / input.trial_id / name).string());
       }
     }
@@ -242,7 +333,7 @@ void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
       for (const std::vector<double>& qpos : input.video->frames()) {
         std::copy(qpos.begin(), qpos.end(), d->qpos);
         mj_kinematics(m, d);
-        frames.push_back(r.renderer->Render(d, camera, nullptr));
+        frames.push_back(r.renderer->Render(d, camera, &labels, {}, &decor));
       }
       render::WriteAnimation(dir / "video", frames, spec.video_fps);
       files.push_back((fs::path("renders") / input.trial_id / "video/animation.png").string());

@@ -82,12 +82,26 @@ struct TrialRenderInput {
   std::filesystem::path out;  // the run's folder: views go to out/renders/<trial_id>/
   // Grasps to show beside `grasp` (TaskGrasp: its top matched candidates):
   // non-empty, each camera also gets <camera>_matches.png, the object with
-  // `grasp` in FigureTint(0) and these in FigureTint(1), (2), ...
+  // `grasp` in blue and these in green, brown and red (TaskGraspFigureTints).
   std::vector<assets::HandState> matches;
+  // One per object piece (SceneLayout::object_geoms order): each part in
+  // its own colour (render::PartColour, parts in name order).
+  std::vector<std::string> piece_labels;
+  // A scan of the object (TaskGrasp's), world frame, with a colour per point:
+  // drawn as points in the matches figure (in place of the object's mesh)
+  // and in every view of a scene without the object.
+  const Eigen::Matrix3Xd* cloud_W = nullptr;
+  const Eigen::Matrix3Xd* cloud_rgb = nullptr;
+  // False when the scene's object is CompileHandOnlyScene's stand-in: it is
+  // not drawn, and the views frame the cloud.
+  bool scene_has_object = true;
 };
 
 // Renders `spec.cameras` views into out/renders/<trial_id>/<camera>.png (and
-// the optional depth, labels and video). Never throws: a failure (no EGL, an
+// the optional depth, labels and video). The views are for raters and
+// figures: a light background, a ground slab under the object at rest, its
+// parts coloured, red dots where the hand touches the object; the depth and
+// label images are of the scene alone. Never throws: a failure (no EGL, an
 // unwritable folder) is a warning in details["render"]["warning"], beside the
 // files written, the platform and the seconds taken. The renderer is per
 // thread and kept while trials reuse its scene.

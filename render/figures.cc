@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <fstream>
@@ -92,6 +93,78 @@ Eigen::Vector3d FigureTint(int index) {
   return tints[static_cast<size_t>(index) % tints.size()];
 }
 
+Eigen::Vector3d PartColour(int index) {
+  // Okabe and Ito's hues, in the order the part figures have used.
+  static const std::array<Eigen::Vector3d, 7> colours = {
+      Eigen::Vector3d(230, 159, 0) / 255.0,  Eigen::Vector3d(86, 180, 233) / 255.0,
+      Eigen::Vector3d(0, 158, 115) / 255.0,  Eigen::Vector3d(240, 228, 66) / 255.0,
+      Eigen::Vector3d(0, 114, 178) / 255.0,  Eigen::Vector3d(213, 94, 0) / 255.0,
+      Eigen::Vector3d(204, 121, 167) / 255.0};
+  return colours[static_cast<size_t>(index) % colours.size()];
+}
+
+std::vector<Eigen::Vector3d> TaskGraspFigureTints() {
+  return {Eigen::Vector3d(0.10, 0.30, 0.90), Eigen::Vector3d(0.10, 0.65, 0.20),
+          Eigen::Vector3d(0.55, 0.33, 0.12), Eigen::Vector3d(0.85, 0.10, 0.10)};
+}
+
+void DrawPoints(RaycastImage& image, const RigCamera& camera, const Eigen::Matrix3Xd& points_W,
+                const Eigen::Matrix3Xd& rgb, int radius_px) {
+  if (rgb.cols() != points_W.cols())
+    throw InputError(fmt::format("DrawPoints: expected a colour per point, found {} for {}",
+                                 rgb.cols(), points_W.cols()));
+  const size_t n_pixels = size_t(image.width) * image.height;
+  if (image.depth.size() != n_pixels) image.depth.assign(n_pixels, 0);
+  const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
+  const assets::CameraIntrinsics& k = camera.intrinsics;
+  std::vector<std::pair<double, int>> order;  // (depth, point), far first
+  for (int i = 0; i < points_W.cols(); ++i) {
+    const double z = (X_CW * points_W.col(i)).z();
+    if (z > 1e-6) order.emplace_back(-z, i);
+  }
+  std::sort(order.begin(), order.end());
+  const int r2 = radius_px * radius_px;
+  for (const auto& [negative_z, i] : order) {
+    const Eigen::Vector3d p_C = X_CW * points_W.col(i);
+    const double z = -negative_z;
+    const int u0 = static_cast<int>(std::floor(k.fx * p_C.x() / z + k.cx));
+    const int v0 = static_cast<int>(std::floor(k.fy * p_C.y() / z + k.cy));
+    for (int dv = -radius_px; dv <= radius_px; ++dv) {
+      for (int du = -radius_px; du <= radius_px; ++du) {
+        const int u = u0 + du, v = v0 + dv;
+        if (du * du + dv * dv > r2 || u < 0 || v < 0 || u >= image.width || v >= image.height)
+          continue;
+        const size_t p = size_t(v) * image.width + u;
+        if (image.depth[p] > 0 && image.depth[p] < z - 0.002) continue;
+        image.depth[p] = static_cast<float>(z);
+        for (int c = 0; c < 3; ++c)
+          image.rgb[3 * p + c] =
+              static_cast<uint8_t>(std::lround(255 * std::clamp(rgb(c, i), 0.0, 1.0)));
+      }
+    }
+  }
+}
+
+void DrawMarkers(RaycastImage& image, const RigCamera& camera,
+                 const std::vector<Eigen::Vector3d>& points_W, const Eigen::Vector3d& rgb,
+                 int radius_px) {
+  if (points_W.empty()) return;
+  cv::Mat mat = ToMat(image);
+  const Eigen::Isometry3d X_CW = camera.X_WC.inverse();
+  const assets::CameraIntrinsics& k = camera.intrinsics;
+  const cv::Scalar fill(255 * rgb[2], 255 * rgb[1], 255 * rgb[0]);  // BGR
+  for (const Eigen::Vector3d& p_W : points_W) {
+    const Eigen::Vector3d p_C = X_CW * p_W;
+    if (p_C.z() <= 1e-6) continue;
+    const cv::Point at(static_cast<int>(std::lround(k.fx * p_C.x() / p_C.z() + k.cx - 0.5)),
+                       static_cast<int>(std::lround(k.fy * p_C.y() / p_C.z() + k.cy - 0.5)));
+    cv::circle(mat, at, radius_px + 1, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
+    cv::circle(mat, at, radius_px, fill, cv::FILLED, cv::LINE_AA);
+  }
+  RaycastImage drawn = FromMat(mat);
+  image.rgb = std::move(drawn.rgb);
+}
+
 RaycastImage ComposeByDepth(const std::vector<RaycastImage>& layers) {
   if (layers.empty()) throw InputError("ComposeByDepth: expected at least one layer, found none");
   RaycastImage out = layers.front();
@@ -119,7 +192,7 @@ RaycastImage ComposeByDepth(const std::vector<RaycastImage>& layers) {
 RaycastImage RenderGraspsFigure(MujocoRenderer& renderer, const assets::CompiledScene& scene,
                                 const std::vector<assets::HandState>& grasps,
                                 const RigCamera& camera, mjData* d,
-                                std::vector<Eigen::Vector3d> tints) {
+                                std::vector<Eigen::Vector3d> tints, const FigureDecor* decor) {
   if (grasps.empty())
     throw InputError("RenderGraspsFigure: expected at least one grasp, found none");
   for (size_t i = tints.size(); i < grasps.size(); ++i) tints.push_back(FigureTint(int(i)));
@@ -127,7 +200,7 @@ RaycastImage RenderGraspsFigure(MujocoRenderer& renderer, const assets::Compiled
   std::vector<RaycastImage> layers;
   for (size_t i = 0; i < grasps.size(); ++i) {
     assets::SetHandState(scene, grasps[i], d);
-    layers.push_back(renderer.Render(d, camera, &labels, {{kLabelHand, tints[i]}}));
+    layers.push_back(renderer.Render(d, camera, &labels, {{kLabelHand, tints[i]}}, decor));
   }
   return ComposeByDepth(layers);
 }

@@ -3,6 +3,7 @@
 #include <EGL/egl.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <mutex>
 #include <thread>
@@ -224,9 +225,54 @@ MujocoRenderer::~MujocoRenderer() = default;
 
 std::string MujocoRenderer::description() const { return impl_->egl->description(); }
 
+namespace {
+
+// Recolours, drops and adds the decor's geoms in a scene mjv_updateScene made.
+void AddDecor(const FigureDecor& decor, mjvScene& scene) {
+  int kept = 0;
+  for (int i = 0; i < scene.ngeom; ++i) {
+    mjvGeom& g = scene.geoms[i];
+    const bool model_geom = g.objtype == mjOBJ_GEOM && g.objid >= 0;
+    if (model_geom && std::find(decor.hidden_geoms.begin(), decor.hidden_geoms.end(), g.objid) !=
+                          decor.hidden_geoms.end())
+      continue;
+    if (model_geom) {
+      if (auto it = decor.geom_rgb.find(g.objid); it != decor.geom_rgb.end()) {
+        for (int c = 0; c < 3; ++c) g.rgba[c] = static_cast<float>(it->second[c]);
+        g.texid = -1;
+      }
+    }
+    scene.geoms[kept++] = g;
+  }
+  scene.ngeom = kept;
+  if (decor.ground_z && scene.ngeom < scene.maxgeom) {
+    // A slab rather than a plane: no grid lines, and the same look from
+    // below. Its top a little below ground_z: a support plane there (hidden
+    // or not) stays in front.
+    const double e = decor.ground_half_extent_m, thickness = 0.01 * e;
+    const mjtNum size[3] = {e, e, thickness};
+    const mjtNum pos[3] = {decor.ground_center_W.x(), decor.ground_center_W.y(),
+                           *decor.ground_z - thickness - 0.002 * e};
+    const mjtNum identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const float rgba[4] = {static_cast<float>(decor.ground_rgb[0]),
+                           static_cast<float>(decor.ground_rgb[1]),
+                           static_cast<float>(decor.ground_rgb[2]), 1};
+    mjvGeom& g = scene.geoms[scene.ngeom++];
+    mjv_initGeom(&g, mjGEOM_BOX, size, pos, identity, rgba);
+    // mjv_initGeom leaves what the slot held before (a hidden geom's ids).
+    g.objtype = mjOBJ_UNKNOWN;
+    g.objid = -1;
+    g.category = mjCAT_DECOR;
+    g.emission = 0.3f;
+    g.specular = 0;
+  }
+}
+
+}  // namespace
+
 RaycastImage MujocoRenderer::Render(mjData* d, const RigCamera& camera,
                                     const std::vector<int>* geom_labels,
-                                    const std::vector<Tint>& tints) {
+                                    const std::vector<Tint>& tints, const FigureDecor* decor) {
   Impl& I = *impl_;
   const int W = options_.width, H = options_.height;
   const assets::CameraIntrinsics& k = camera.intrinsics;
@@ -300,6 +346,8 @@ RaycastImage MujocoRenderer::Render(mjData* d, const RigCamera& camera,
     }
   }
 
+  if (decor != nullptr) AddDecor(*decor, I.scene);
+
   const mjrRect viewport{0, 0, W, H};
   mjr_render(viewport, &I.scene, &I.context);
   mjr_readPixels(I.rgb.data(), I.depth.data(), viewport, &I.context);
@@ -316,6 +364,14 @@ RaycastImage MujocoRenderer::Render(mjData* d, const RigCamera& camera,
     std::copy_n(I.rgb.data() + 3 * src, 3 * W, out.rgb.data() + 3 * dst);
     for (int u = 0; u < W; ++u)
       out.depth[dst + u] = static_cast<float>(MetricDepth(I.depth[src + u], near_m, far_m));
+  }
+  if (decor != nullptr) {
+    for (size_t i = 0; i < out.depth.size(); ++i) {
+      if (out.depth[i] > 0) continue;
+      for (int c = 0; c < 3; ++c)
+        out.rgb[3 * i + c] =
+            static_cast<uint8_t>(std::lround(255 * std::clamp(decor->background_rgb[c], 0.0, 1.0)));
+    }
   }
 
   if (geom_labels != nullptr && options_.segmentation) {

@@ -18,6 +18,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -99,6 +100,20 @@ struct Tint {
   Eigen::Vector3d rgb{0.2, 0.4, 0.9};
 };
 
+// What a figure or survey view draws beyond the model (never an
+// observation): a light background, a ground slab lit from within (a
+// headlight grazes a floor and leaves it dark), a colour per geom, geoms
+// left out.
+struct FigureDecor {
+  Eigen::Vector3d background_rgb{0.96, 0.96, 0.95};  // where nothing is drawn
+  std::optional<double> ground_z;                    // the slab's top (m, world z); none: no slab
+  Eigen::Vector3d ground_center_W = Eigen::Vector3d::Zero();  // its x, y (m)
+  double ground_half_extent_m = 1;
+  Eigen::Vector3d ground_rgb{0.80, 0.80, 0.78};
+  std::map<int, Eigen::Vector3d> geom_rgb;  // model geom id -> RGB in [0, 1]
+  std::vector<int> hidden_geoms;            // model geom ids not drawn
+};
+
 // An mjr context for one model, in this thread's EGL context. Use it on the
 // thread that made it only (checked). Throws RenderError when EGL or the
 // off-screen buffer cannot be set up, and assets::MujocoError for MuJoCo's own
@@ -113,9 +128,10 @@ class MujocoRenderer {
   // The view at `d`'s poses (kinematics must be current: mj_kinematics or
   // mj_forward). Depth in metres along the camera's +z, 0 where nothing is
   // drawn; rows top first. `geom_labels` (GeomLabels) fills `label`, else all
-  // -1. `camera.intrinsics` must match the options' size.
+  // -1. `camera.intrinsics` must match the options' size. `decor` (figures
+  // only) adds to the view; its slab is in depth, labelled "other".
   RaycastImage Render(mjData* d, const RigCamera& camera, const std::vector<int>* geom_labels,
-                      const std::vector<Tint>& tints = {});
+                      const std::vector<Tint>& tints = {}, const FigureDecor* decor = nullptr);
 
   const MujocoRenderOptions& options() const { return options_; }
   // The EGL platform and GL renderer in use, for run provenance.

@@ -121,7 +121,8 @@ void ScoreBySimulation(const ScoreRequest& request, TrialEnv& env, results::Tria
                       &recorder,
                       trial.id,
                       env.render_out(),
-                      {}},
+                      {},
+                      object.piece_labels},
                      details);
   }
 }

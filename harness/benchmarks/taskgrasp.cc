@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <set>
+
 #include "assets/error.h"
 #include "harness/benchmarks/simulated_grasp.h"
 #include "harness/registry.h"
 #include "harness/trial_render.h"
 #include "metrics/cloud_grasp.h"
+#include "render/figures.h"
 
 namespace gd::harness {
 
@@ -76,6 +79,21 @@ void TaskGraspBenchmark::Score(const ScoreRequest& request, TrialEnv& env,
   const Eigen::Isometry3d X_WR = plan.grasp.X_WR;
   std::vector<double> q = plan.grasp.q;
 
+  // The scan as a figure draws it: each part in its colour where labelled, else as scanned.
+  Eigen::Matrix3Xd cloud_rgb = object.cloud->colors;
+  if (!object.cloud->point_labels.empty()) {
+    std::set<std::string> parts(object.cloud->point_labels.begin(),
+                                object.cloud->point_labels.end());
+    parts.erase("");
+    for (size_t i = 0; i < object.cloud->point_labels.size(); ++i) {
+      const auto part = parts.find(object.cloud->point_labels[i]);
+      cloud_rgb.col(static_cast<Eigen::Index>(i)) =
+          part == parts.end()
+              ? render::kUnlabelledRgb
+              : render::PartColour(static_cast<int>(std::distance(parts.begin(), part)));
+    }
+  }
+
   // The candidate the grasp counts as: its own, or the nearest one
   // (metrics/taskgrasp_protocol.h); the top matches' poses for figures.
   int chosen = plan.candidate_id;
@@ -125,7 +143,8 @@ void TaskGraspBenchmark::Score(const ScoreRequest& request, TrialEnv& env,
       RenderTrialViews(env.render(),
                        {scene.scene, data, assets::HandState{X_WR, q},
                         TaskPartGeoms(*scene.scene, object.piece_labels, task ? task->part : ""),
-                        nullptr, trial.id, env.render_out(), matched},
+                        nullptr, trial.id, env.render_out(), matched, object.piece_labels,
+                        &object.cloud->points, &cloud_rgb},
                        details);
     }
   }
@@ -136,6 +155,23 @@ void TaskGraspBenchmark::Score(const ScoreRequest& request, TrialEnv& env,
   assets::SetHandState(*kinematic.scene, {X_WR, q.empty() ? hand.OpenJoints() : q}, data);
   const metrics::CloudGraspResult cloud = metrics::EvaluateCloudGrasp(
       {}, *kinematic.scene, hand, data, object.cloud->points, Eigen::Isometry3d::Identity());
+  // Without a mesh the views are of the hand and the scan.
+  if (env.rendering() && object.pieces.empty()) {
+    RenderTrialViews(env.render(),
+                     {kinematic.scene,
+                      data,
+                      assets::HandState{X_WR, q.empty() ? hand.OpenJoints() : q},
+                      {},
+                      nullptr,
+                      trial.id,
+                      env.render_out(),
+                      matched,
+                      {},
+                      &object.cloud->points,
+                      &cloud_rgb,
+                      /*scene_has_object=*/false},
+                     details);
+  }
   record.metrics["cloud_collision_points"] = cloud.n_colliding;
   record.metrics["cloud_penetration_mm"] = 1e3 * cloud.penetration_max;
   details["points_in_contact"] = cloud.n_contact_points;

@@ -17,6 +17,7 @@
 #include "assets/demo_import.h"
 #include "assets/dexmv_import.h"
 #include "assets/error.h"
+#include "assets/grasp_formats.h"
 #include "assets/imported_grasps.h"
 #include "assets/io.h"
 #include "assets/mesh.h"
@@ -268,6 +269,27 @@ int ExportPlans(const fs::path& dir, const fs::path& out, const std::string& met
   if (!(file << text) || !file.flush())
     throw std::runtime_error(fmt::format("{}: cannot be written", out.string()));
   std::cerr << fmt::format("wrote {} grasps to {}\n", lines, out.string());
+  return 0;
+}
+
+// `import-grasps`: another method's published output as imported-grasp JSONL.
+int ImportGrasps(const std::string& format_name, const fs::path& file, const fs::path& out,
+                 const gd::assets::GraspFormatOptions& options) {
+  const gd::assets::GraspFormat& format = gd::assets::FindGraspFormat(format_name);
+  const gd::assets::GraspFormatResult result = format.read(file, options);
+  if (result.grasps.empty())
+    throw gd::InputError(fmt::format("{}: holds no grasp to import", file.string()));
+  std::string text;
+  for (const gd::assets::ImportedGrasp& grasp : result.grasps)
+    text += gd::assets::ImportedGraspLine(grasp) + "\n";
+  std::ofstream stream(out);
+  if (!(stream << text) || !stream.flush())
+    throw std::runtime_error(fmt::format("{}: cannot be written", out.string()));
+  for (const std::string& skipped : result.skipped) std::cerr << "skipped " << skipped << "\n";
+  std::cerr << fmt::format(
+      "wrote {} grasps from {} ({}) to {}{}\n", result.grasps.size(), file.string(), format.name,
+      out.string(),
+      result.skipped.empty() ? "" : fmt::format("; {} records skipped", result.skipped.size()));
   return 0;
 }
 
@@ -538,6 +560,42 @@ int main(int argc, char** argv) {
   export_plans->add_option("--out", export_out, "The JSONL file to write")->required();
   export_plans->add_option("--method", export_method, "Only this method's trials");
   export_plans->add_option("--variant", export_variant, "Only this variant's trials");
+
+  CLI::App* import_grasps = app.add_subcommand(
+      "import-grasps",
+      "Convert another method's published grasp output into imported-grasp JSONL "
+      "(docs/imported.md), for a suite's `imported` method");
+  std::string import_format, import_file, grasps_out;
+  gd::assets::GraspFormatOptions import_options;
+  {
+    std::vector<std::string> format_help;
+    for (const gd::assets::GraspFormat& format : gd::assets::GraspFormats())
+      format_help.push_back(format.name + ": " + format.description);
+    import_grasps
+        ->add_option("FORMAT", import_format,
+                     "One of:\n  " + fmt::format("{}", fmt::join(format_help, "\n  ")))
+        ->required();
+  }
+  import_grasps->add_option("FILE", import_file, "The method's output file (or folder)")
+      ->required()
+      ->check(CLI::ExistingPath);
+  import_grasps->add_option("--out", grasps_out, "The JSONL file to write")->required();
+  import_grasps->add_option("--hand", import_options.hand,
+                            "The hand every line is for (default: the format's own; none "
+                            "for TaskGrasp candidates and DexGraspNet records)");
+  import_grasps
+      ->add_option("--objects", import_options.objects,
+                   "dexgys: the object set holding each obj_id's mesh (for its bounding box)")
+      ->check(CLI::ExistingDirectory);
+  import_grasps
+      ->add_option("--split", import_options.split,
+                   "gcngrasp: the TaskGrasp split file the predictions were made on")
+      ->check(CLI::ExistingFile);
+  import_grasps->add_option("--object", import_options.object,
+                            "dexgraspnet / one unidexgrasp file: the object code (default: "
+                            "the file's stem / folder)");
+  import_grasps->add_option("--fold", import_options.fold,
+                            "graspmolmo: the fold to import (default: the only one)");
 
   CLI::App* sheet = app.add_subcommand(
       "sheet",
@@ -889,6 +947,9 @@ int main(int argc, char** argv) {
       std::cout << gd::results::FormatSheetTable(gd::results::ReadSheet(sheet_file),
                                                  gd::results::ParseTableFormat(sheet_format));
       return 0;
+    }
+    if (import_grasps->parsed()) {
+      return ImportGrasps(import_format, import_file, grasps_out, import_options);
     }
     if (export_plans->parsed()) {
       return ExportPlans(export_dir, export_out, export_method, export_variant);

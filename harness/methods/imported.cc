@@ -8,6 +8,7 @@
 
 #include "assets/error.h"
 #include "assets/imported_grasps.h"
+#include "assets/taskgrasp.h"
 #include "harness/registry.h"
 
 namespace gd::harness {
@@ -24,19 +25,34 @@ class ImportedMethod : public Method {
 
   MethodResult Plan(const MethodInput& input, MethodServices&) const override {
     const std::string task = input.task ? input.task->task : "";
-    const assets::ImportedGrasp* grasp =
-        assets::FindImportedGrasp(grasps_, input.object, task, input.hand->name, input.seed_index);
+    const assets::ImportedGrasp* grasp = assets::FindImportedGrasp(
+        grasps_, input.object, task, input.hand->name, input.seed_index, input.object_scale);
     if (!grasp) {
       return MethodResult::Failure(
           "no_plan", fmt::format("{} has no grasp for object '{}', task '{}', hand '{}'",
                                  file_.string(), input.object, task, input.hand->name));
     }
     GraspPlan plan;
-    plan.grasp.X_WR = grasp->X_OR;  // W is the object frame O (harness/method.h)
+    if (grasp->grasp_id) {
+      const auto* candidates = input.candidates_X_WT;
+      if (!candidates || !candidates->count(*grasp->grasp_id))
+        return MethodResult::Failure(
+            "invalid_input",
+            fmt::format("{}: line {}: object '{}' has no candidate grasp_id {}", file_.string(),
+                        grasp->line, input.object, *grasp->grasp_id));
+      // The candidate's gripper frame T as the hand's root R: X_WR = X_WT X_TG X_GR.
+      plan.grasp.X_WR =
+          candidates->at(*grasp->grasp_id) * assets::X_TG() * input.hand->X_RG.inverse();
+      plan.candidate_id = *grasp->grasp_id;
+    } else {
+      plan.grasp.X_WR = grasp->X_OR;  // W is the object frame O (harness/method.h)
+    }
     try {
       // No joints: a pose-only grasp, closed at the pose (GraspPlan).
+      // Joints by the hand's names or DexGraspNet's (`robot0:FFJ3`), which
+      // every Shadow format uses.
       if (!grasp->joints.empty())
-        plan.grasp.q = input.hand->JointsFromNamed(grasp->joints, "imported");
+        plan.grasp.q = input.hand->JointsFromNamed(grasp->joints, "dexgraspnet");
     } catch (const InputError& e) {
       return MethodResult::Failure(
           "invalid_input", fmt::format("{}: line {}: {}", file_.string(), grasp->line, e.what()));

@@ -19,21 +19,7 @@ using gd::assets::DexGraspBenchGrasp;
 using gd::testing::InputErrorOf;
 using gd::testing::ScratchDir;
 
-// Debian's interpreter: `python3` on PATH may be a pyenv without NumPy.
-constexpr const char* kPython = "/usr/bin/python3";
-
-bool HaveNumpy() {
-  static const bool have =
-      std::system(fmt::format("{} -c 'import numpy' >/dev/null 2>&1", kPython).c_str()) == 0;
-  return have;
-}
-
-#define GD_REQUIRE_NUMPY()                                                           \
-  do {                                                                               \
-    if (!HaveNumpy())                                                                \
-      GTEST_SKIP() << "needs /usr/bin/python3 with numpy (Debian's python3-numpy, "  \
-                      "scripts/setup.sh) to write DexGraspBench files with np.save"; \
-  } while (0)
+using gd::testing::kPython;
 
 // JSON for the writer's spec; Python's json reads NaN.
 std::string Num(double v) { return std::isnan(v) ? "NaN" : fmt::format("{:.17g}", v); }

@@ -26,7 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr char kPython[] = "/usr/bin/python3";
+using gd::testing::kPython;
 constexpr double kScale = 0.1;
 
 json Qpos(const Eigen::Isometry3d& X_WF, const std::vector<double>& q) {
@@ -44,8 +44,7 @@ json Qpos(const Eigen::Isometry3d& X_WF, const std::vector<double>& q) {
 
 TEST(DexGraspBenchEvalTest, FilesInTheirFormatEvaluateAsTheGraspsTheyHold) {
   GD_REQUIRE_SHARED_DATA();
-  if (std::system(fmt::format("{} -c 'import numpy' 2>/dev/null", kPython).c_str()) != 0)
-    GTEST_SKIP() << "needs /usr/bin/python3 with numpy (Debian's python3-numpy) to write the files";
+  GD_REQUIRE_NUMPY();
   gd::testing::ScratchDir dir("dgb_eval");
   const fs::path data = gd::testing::SharedDataDir();
   const std::string code = "core-mug-8570d9a8d24cb0acbebd3c0c0c70fb03";

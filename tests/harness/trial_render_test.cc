@@ -11,8 +11,10 @@
 #include <tuple>
 
 #include "assets/error.h"
+#include "benchmarks/mini/mini_taskgrasp.h"
 #include "harness/runner.h"
 #include "harness/suite.h"
+#include "render/figures.h"
 #include "results/run_store.h"
 #include "tests/support/meshes.h"
 #include "tests/support/test_support.h"
@@ -127,6 +129,86 @@ TEST(TrialRenderTest, RunWritesEachTrialsViews) {
   EXPECT_THROW(gd::harness::WriteAcrossHandsFigures(options.out, "no-such-camera"), gd::InputError);
 }
 
+// Runs `suite` into `out` and returns its trials.
+std::vector<gd::results::TrialRecord> RunRendered(const gd::harness::Suite& suite,
+                                                  const fs::path& out) {
+  gd::harness::RunOptions options;
+  options.out = out;
+  options.progress = false;
+  EXPECT_GT(gd::harness::RunSuite(suite, options).ran, 0);
+  return gd::results::RunStore::Open(out / "results.sqlite").LoadAll();
+}
+
+// Pixels of `image` (BGR) of the hue of `rgb` (in [0, 1]), shaded or not.
+int PixelsOfHue(const cv::Mat& image, const Eigen::Vector3d& rgb) {
+  int n = 0;
+  for (int v = 0; v < image.rows; ++v)
+    for (int u = 0; u < image.cols; ++u) {
+      const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+      const Eigen::Vector3d x(c[2], c[1], c[0]);
+      n += x.norm() > 60 && x.normalized().dot(rgb.normalized()) > 0.995;
+    }
+  return n;
+}
+
+// Pixels of `image` (BGR) of exactly `rgb` (in [0, 1], rounded to bytes).
+int PixelsOfColour(const cv::Mat& image, const Eigen::Vector3d& rgb) {
+  const cv::Vec3b want(static_cast<uint8_t>(std::lround(255 * rgb[2])),
+                       static_cast<uint8_t>(std::lround(255 * rgb[1])),
+                       static_cast<uint8_t>(std::lround(255 * rgb[0])));
+  int n = 0;
+  for (int v = 0; v < image.rows; ++v)
+    for (int u = 0; u < image.cols; ++u) n += image.at<cv::Vec3b>(v, u) == want;
+  return n;
+}
+
+// Views a rater can judge: a light background, the object's parts in their
+// colours, and, for a grasp that held, red dots where the hand touches the
+// object at the end; the label images stay the scene's alone.
+TEST(TrialRenderTest, ViewsShowPartsContactsAndALightBackground) {
+  const gd::testing::ScratchDir dir("trial_render_views");
+  const gd::harness::Suite suite =
+      ParseSuite(TwoHands(), "s.yaml", ".",
+                 {"render.enabled=true", "render.width=160", "render.height=120",
+                  "render.state=final", "render.labels=true", "render.cameras=[front, iso]"});
+  const fs::path out = dir.path() / "out";
+  int held = 0, handle_seen = 0;
+  for (const gd::results::TrialRecord& record : RunRendered(suite, out)) {
+    const nlohmann::json render = nlohmann::json::parse(record.details_json).at("render");
+    EXPECT_FALSE(render.contains("warning")) << render.dump();
+    int body = 0, handle = 0, red = 0;
+    for (const char* camera : {"front", "iso"}) {
+      const fs::path base = out / "renders" / record.trial_id / camera;
+      const cv::Mat image = cv::imread(base.string() + ".png");
+      ASSERT_FALSE(image.empty());
+      // The top corner is sky: the light background (0.96, 0.96, 0.95).
+      EXPECT_EQ(image.at<cv::Vec3b>(0, 0), cv::Vec3b(242, 245, 245)) << camera;
+      // The label image is of the scene alone: its support plane (which the
+      // views replace by a finite slab) fills the iso view's corner.
+      const cv::Mat labels = cv::imread(base.string() + "_label.png", cv::IMREAD_GRAYSCALE);
+      EXPECT_EQ(labels.at<uint8_t>(0, 0), std::string(camera) == "iso" ? 1 : 0) << camera;
+      // Parts in name order: body, handle.
+      body += PixelsOfHue(image, gd::render::PartColour(0));
+      handle += PixelsOfHue(image, gd::render::PartColour(1));
+      for (int v = 0; v < image.rows; ++v)
+        for (int u = 0; u < image.cols; ++u) {
+          const cv::Vec3b c = image.at<cv::Vec3b>(v, u);
+          red += c[2] > 200 && c[1] < 40 && c[0] < 40;
+        }
+    }
+    EXPECT_GT(body, 50) << record.trial_id;
+    handle_seen += handle > 5;
+    const int marked = render.at("contacts_marked").get<int>();
+    EXPECT_EQ(red > 0, marked > 0) << record.trial_id << ": " << marked << " contacts";
+    if (record.outcome == "held") {
+      ++held;
+      EXPECT_GT(marked, 0) << "a held object touches the hand";
+    }
+  }
+  EXPECT_GT(held, 0);
+  EXPECT_GT(handle_seen, 0);
+}
+
 // Rendering that cannot start is a warning in the details, not an error.
 TEST(TrialRenderTest, AFailureIsAWarning) {
   const gd::assets::HandModel hand = gd::assets::LoadHand("robotiq-2f85");
@@ -168,13 +250,9 @@ methods: [heuristic-palm-facing]
 protocol: jaw-lift-shake
 )",
                  "s.yaml", ".", {"render.enabled=true", "render.width=80", "render.height=60"});
-  gd::harness::RunOptions options;
-  options.out = dir.path() / "out";
-  options.progress = false;
-  ASSERT_GT(gd::harness::RunSuite(suite, options).ran, 0);
-  for (const gd::results::TrialRecord& record :
-       gd::results::RunStore::Open(options.out / "results.sqlite").LoadAll()) {
-    const fs::path views = options.out / "renders" / record.trial_id;
+  const fs::path out = dir.path() / "out";
+  for (const gd::results::TrialRecord& record : RunRendered(suite, out)) {
+    const fs::path views = out / "renders" / record.trial_id;
     const cv::Mat grasp = cv::imread((views / "front.png").string());
     const cv::Mat matches = cv::imread((views / "front_matches.png").string());
     ASSERT_FALSE(grasp.empty()) << record.details_json;
@@ -188,6 +266,47 @@ protocol: jaw-lift-shake
       }
     EXPECT_GE(colours.size(), 4u);  // background, object, two tints at least
     EXPECT_GT(cv::norm(grasp, matches, cv::NORM_L1), 0);
+    // The paper's colours: the grasp blue, matches green, brown, red; the scan
+    // as points in its parts' colours, unshaded, instead of the mesh.
+    const std::vector<Eigen::Vector3d> tints = gd::render::TaskGraspFigureTints();
+    EXPECT_GT(PixelsOfHue(matches, tints[0]), 5) << record.trial_id;
+    // A match may lie under the grasp; not all three.
+    EXPECT_GT(PixelsOfHue(matches, tints[1]) + PixelsOfHue(matches, tints[2]) +
+                  PixelsOfHue(matches, tints[3]),
+              5)
+        << record.trial_id;
+    EXPECT_GT(PixelsOfColour(matches, gd::render::PartColour(0)) +
+                  PixelsOfColour(matches, gd::render::PartColour(1)),
+              20);
+  }
+}
+
+// A TaskGrasp object without a mesh (as TaskGrasp ships them) is drawn as its
+// scan: the gripper and the points, in their parts' colours.
+TEST(TrialRenderTest, ACloudOnlyObjectIsDrawnAsItsPoints) {
+  const gd::testing::ScratchDir dir("trial_render_cloud");
+  const std::string tree = (dir.path() / "taskgrasp").string();
+  gd::benchmarks::WriteMiniTaskGrasp(tree);
+  for (const auto& entry : fs::recursive_directory_iterator(tree))
+    if (entry.path().filename().string().rfind("mesh", 0) == 0) fs::remove(entry.path());
+  const gd::harness::Suite suite =
+      ParseSuite(fmt::format(R"(suite: tg-cloud
+benchmarks: [{{name: taskgrasp, root: '{}', split: t/0}}]
+hands: [robotiq-2f85]
+methods: [random-candidate]
+)",
+                             tree),
+                 "s.yaml", ".", {"render.enabled=true", "render.width=160", "render.height=120"});
+  const fs::path out = dir.path() / "out";
+  for (const gd::results::TrialRecord& record : RunRendered(suite, out)) {
+    const nlohmann::json render = nlohmann::json::parse(record.details_json).at("render");
+    EXPECT_FALSE(render.contains("warning")) << render.dump();
+    const cv::Mat front = cv::imread((out / "renders" / record.trial_id / "front.png").string());
+    ASSERT_FALSE(front.empty());
+    EXPECT_GT(PixelsOfColour(front, gd::render::PartColour(0)) +
+                  PixelsOfColour(front, gd::render::PartColour(1)),
+              50)
+        << record.object;
   }
 }
 

@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdlib>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
+#include "assets/error.h"
 #include "assets/hand_model.h"
 #include "tests/support/meshes.h"
 #include "tests/support/test_support.h"
@@ -38,6 +40,85 @@ TEST(FiguresTest, ComposeByDepthTakesTheNearestLayerPerPixel) {
   EXPECT_FLOAT_EQ(out.depth[3], 1.0f);
   EXPECT_EQ(out.label[7], 2);
   EXPECT_THROW(gd::render::ComposeByDepth({far, Flat(3, 2, 1, 1, 1)}), gd::InputError);
+}
+
+// Points hide behind nearer surfaces, cover farther ones, and the nearer of
+// two points wins; markers go over everything. Camera at the origin looking
+// along +z, f = 10 px, centre (5, 5) on a 10×10 image.
+TEST(FiguresTest, PointsAreDepthTestedAndMarkersAreDrawnOnTop) {
+  gd::render::RigCamera camera;
+  camera.intrinsics = {10, 10, 10, 10, 5, 5};
+  RaycastImage image = Flat(10, 10, 0.0f, 0, -1);
+  for (int u = 0; u < 5; ++u)
+    for (int v = 0; v < 10; ++v) image.depth[v * 10 + u] = 1.0f;  // a wall on the left half, 1 m
+  Eigen::Matrix3Xd points(3, 4), rgb(3, 4);
+  // Behind the wall; in front of it; far on the right; near on the right, same pixel.
+  points << -0.25, -0.15, 0.1, 0.05, 0, 0, 0, 0, 2, 0.5, 2, 1;
+  rgb << 1, 0, 0, 0,  //
+      0, 1, 0, 0,     //
+      0, 0, 1, 1;
+  gd::render::DrawPoints(image, camera, points, rgb, 0);
+  auto at = [&](int u, int v) {
+    const size_t i = 3 * (size_t(v) * 10 + u);
+    return std::array<int, 3>{image.rgb[i], image.rgb[i + 1], image.rgb[i + 2]};
+  };
+  EXPECT_EQ(at(3, 5), (std::array<int, 3>{0, 0, 0}));    // (-0.25, 0, 2) projects to u 3.75: hidden
+  EXPECT_EQ(at(2, 5), (std::array<int, 3>{0, 255, 0}));  // (-0.15, 0, 0.5): u 2, in front
+  EXPECT_FLOAT_EQ(image.depth[5 * 10 + 2], 0.5f);
+  EXPECT_EQ(at(5, 5), (std::array<int, 3>{0, 0, 255}));  // both land on u 5: the nearer, at 1 m
+  EXPECT_FLOAT_EQ(image.depth[5 * 10 + 5], 1.0f);
+  EXPECT_THROW(gd::render::DrawPoints(image, camera, points, rgb.leftCols(2), 0), gd::InputError);
+
+  gd::render::DrawMarkers(image, camera, {Eigen::Vector3d(-0.25, 0, 2)}, {1, 0, 0}, 1);
+  EXPECT_EQ(at(3, 5)[0], 255);  // over the wall that hid the point
+  EXPECT_EQ(at(3, 5)[1], 0);
+}
+
+// The decor of figure views: a light background where nothing is, the slab
+// under the scene, geoms recoloured and left out.
+TEST(FiguresTest, DecorColoursHidesAndAddsAGround) {
+  const gd::assets::HandModel hand = gd::assets::LoadHand("robotiq-2f85");
+  gd::assets::SceneObject object;
+  object.pieces = {gd::testing::BoxMesh({-0.03, -0.03, -0.03}, {0.0, 0.03, 0.03}),
+                   gd::testing::BoxMesh({0.0, -0.03, -0.03}, {0.03, 0.03, 0.03})};
+  const auto scene = gd::assets::CompileScene(hand, object, {});
+  gd::assets::DataPtr data(mj_makeData(scene->model.get()));
+  gd::assets::HandState away;
+  away.q = std::vector<double>(hand.joints.size(), 0.0);
+  away.X_WR.translation() = Eigen::Vector3d(0, 0, 1);  // out of view
+  gd::assets::SetHandState(*scene, away, data.get());
+  gd::render::MujocoRenderOptions options;
+  options.width = 80;
+  options.height = 60;
+  gd::render::MujocoRenderer renderer(scene->model.get(), options);
+  const gd::render::RigCamera front = gd::render::OrbitRig(
+      Eigen::Vector3d::Zero(), 0.05, {"front"}, gd::render::CenteredIntrinsics(80, 60, 45))[0];
+  const std::vector<int> labels = gd::render::GeomLabels(*scene);
+  gd::render::FigureDecor decor;
+  decor.geom_rgb[scene->layout.object_geoms[0]] = {1, 0, 0};
+  decor.hidden_geoms = {scene->layout.object_geoms[1]};
+  decor.ground_z = -0.03;
+  decor.ground_half_extent_m = 0.5;
+  const RaycastImage view = renderer.Render(data.get(), front, &labels, {}, &decor);
+  const RaycastImage plain = renderer.Render(data.get(), front, &labels);
+  int red = 0, object_pixels = 0, ground = 0;
+  for (size_t i = 0; i < view.depth.size(); ++i) {
+    const int r = view.rgb[3 * i], g = view.rgb[3 * i + 1], b = view.rgb[3 * i + 2];
+    if (plain.label[i] == gd::render::kLabelObject) ++object_pixels;
+    red += view.label[i] == gd::render::kLabelObject && r > 2 * g + 30 && r > 2 * b + 30;
+    ground += view.label[i] == gd::render::kLabelOther && view.depth[i] > 0;
+    if (view.depth[i] == 0) {
+      EXPECT_EQ(r, 245);  // 0.96
+      EXPECT_EQ(b, 242);
+    }
+  }
+  // The front camera (+x) sees the second box's face; hidden, the first one's red face shows.
+  EXPECT_GT(red, 50);
+  EXPECT_GT(object_pixels, 50);
+  EXPECT_GT(ground, 200);  // the lower half of the view, below the box
+  // Row 0 is sky, the bottom row ground.
+  EXPECT_EQ(view.depth[0], 0);
+  EXPECT_GT(view.depth[view.depth.size() - 1], 0);
 }
 
 // Two 2F-85 grasps of one box, each tinted: both hands appear in the

@@ -75,7 +75,21 @@ inline std::string InputErrorOf(const std::function<void()>& f) {
 void WriteFile(const std::filesystem::path& path, const std::string& bytes);
 std::string ReadFile(const std::filesystem::path& path);
 
+// Debian's interpreter, which writes other methods' files in tests (np.save,
+// pickle.dump): `python3` on PATH may be a pyenv without NumPy.
+inline constexpr char kPython[] = "/usr/bin/python3";
+// Whether kPython imports numpy (Debian's python3-numpy, scripts/setup.sh).
+bool HaveNumpy();
+
 }  // namespace gd::testing
+
+// Skips the current test when kPython has no NumPy to write its files.
+#define GD_REQUIRE_NUMPY()                                                          \
+  do {                                                                              \
+    if (!::gd::testing::HaveNumpy())                                                \
+      GTEST_SKIP() << "needs /usr/bin/python3 with numpy (Debian's python3-numpy, " \
+                      "scripts/setup.sh) to write the files";                       \
+  } while (0)
 
 // Skips the current test, with a message naming the folder, when shared data is absent.
 #define GD_REQUIRE_SHARED_DATA()                                                 \
