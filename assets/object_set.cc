@@ -84,13 +84,7 @@ ObjectSource DetectSource(const fs::path& folder) {
 void CollectObjects(const fs::path& root, const fs::path& folder, int depth,
                     std::vector<std::string>& codes) {
   if (depth > 0) {
-    bool object = true;
-    try {
-      object = !DetectSource(folder).form.empty();
-    } catch (const InputError&) {
-      // An ambiguous folder is an object whose loading says why.
-    }
-    if (object) {
+    if (HoldsObject(folder)) {
       codes.push_back(fs::relative(folder, root).generic_string());
       return;
     }
@@ -456,7 +450,8 @@ std::optional<double> PlyHeaderLengthUnit(const fs::path& path, std::string* sta
       fmt::format("{}: the PLY header has no end_header within 10000 lines", path.string()));
 }
 
-std::vector<TriangleMesh> SplitConnectedBodies(const TriangleMesh& mesh) {
+std::vector<TriangleMesh> SplitConnectedBodies(const TriangleMesh& mesh,
+                                               std::vector<int>* source_faces) {
   std::vector<int> parent(mesh.num_vertices());
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int v) {
@@ -479,6 +474,11 @@ std::vector<TriangleMesh> SplitConnectedBodies(const TriangleMesh& mesh) {
   std::vector<TriangleMesh> bodies(body_of_root.size());
   std::vector<std::vector<int>> faces_of(bodies.size());
   for (int f = 0; f < mesh.num_faces(); ++f) faces_of[face_body[f]].push_back(f);
+  if (source_faces) {
+    source_faces->clear();
+    for (const std::vector<int>& faces : faces_of)
+      source_faces->insert(source_faces->end(), faces.begin(), faces.end());
+  }
   for (size_t b = 0; b < bodies.size(); ++b) {
     std::map<int, int> local;
     for (int f : faces_of[b])
@@ -546,6 +546,14 @@ ObjectSet::ObjectSet(fs::path root, fs::path annotations)
     throw InputError(fmt::format("{}: not a folder (an object set's root)", root_.string()));
 }
 
+bool HoldsObject(const fs::path& folder) {
+  try {
+    return !DetectSource(folder).form.empty();
+  } catch (const InputError&) {
+    return true;  // an ambiguous folder is an object whose loading says why
+  }
+}
+
 std::vector<std::string> ObjectSet::ObjectCodes() const {
   std::vector<std::string> codes;
   CollectObjects(root_, root_, 0, codes);
@@ -568,11 +576,17 @@ RealObject ObjectSet::LoadObject(const std::string& code) const {
   object.code = code;
   object.form = source.form;
   object.files = source.files;
+  // Each annotation found joins the files read: a changed label is a changed input.
   auto annotation = [&](const char* name) -> std::optional<fs::path> {
+    fs::path found;
     if (!annotations_.empty() && fs::is_regular_file(annotations_ / code / name, ec))
-      return annotations_ / code / name;
-    if (fs::is_regular_file(folder / name, ec)) return folder / name;
-    return std::nullopt;
+      found = annotations_ / code / name;
+    else if (fs::is_regular_file(folder / name, ec))
+      found = folder / name;
+    else
+      return std::nullopt;
+    object.files.push_back(found);
+    return found;
   };
   auto where = [&](const fs::path& p) {
     return p.parent_path() == folder ? p.filename().string() + " (beside the object)"
@@ -580,6 +594,7 @@ RealObject ObjectSet::LoadObject(const std::string& code) const {
   };
   ResolveUnit(annotation("object.yaml"), object);
 
+  std::vector<int> split_source_faces;  // a split mesh's faces, body by body, in the file
   if (object.form == "mjcf" || object.form == "urdf") {
     ReadModelObject(source.files[0], object);
   } else if (object.form == "pieces") {
@@ -605,7 +620,7 @@ RealObject ObjectSet::LoadObject(const std::string& code) const {
       const bool ply = !read.join_identical_vertices;
       TriangleMesh whole = ply ? groups[0] : WeldCoincidentVertices(groups[0]);
       whole.name = source.files[0].stem().string();
-      object.pieces = SplitConnectedBodies(whole);
+      object.pieces = SplitConnectedBodies(whole, &split_source_faces);
       object.pieces_source = fmt::format("{} connected bodies of {}", object.pieces.size(), file);
     }
   }
@@ -614,12 +629,14 @@ RealObject ObjectSet::LoadObject(const std::string& code) const {
   if (const std::optional<fs::path> parts = annotation("parts.json")) {
     PartLabels labels = ReadMeshPartLabels(*parts, object.pieces);
     if (labels.per == "face") {
-      // A piece is simulated whole: it takes the label most of its faces have.
+      // A piece is simulated whole: it takes the label most of its faces
+      // have. A split mesh's labels follow the file's faces.
       std::vector<std::string> per_piece;
       size_t face = 0;
       for (const TriangleMesh& piece : object.pieces) {
         std::map<std::string, int> counts;
-        for (int f = 0; f < piece.num_faces(); ++f) counts[labels.labels[face++]]++;
+        for (int f = 0; f < piece.num_faces(); ++f, ++face)
+          counts[labels.labels[split_source_faces.empty() ? face : split_source_faces[face]]]++;
         per_piece.push_back(
             std::max_element(counts.begin(), counts.end(), [](const auto& a, const auto& b) {
               return a.second < b.second;
@@ -646,7 +663,6 @@ RealObject ObjectSet::LoadObject(const std::string& code) const {
   if (const std::optional<fs::path> inertia = annotation("Inertia.yaml")) {
     object.mass = ReadInertiaYaml(*inertia);
     object.mass_source = where(*inertia);
-    object.files.push_back(*inertia);
   }
 
   object.hulls = MeasureHulls(object.pieces);

@@ -75,12 +75,20 @@ MassProperties ReadInertiaYaml(const std::filesystem::path& path);
 // lowest vertex index (as the workshop tools' segmentation labels are) and
 // named "<mesh.name>#<k>". Read a PLY with join_identical_vertices off, so
 // that bodies touching at coincident vertices stay apart. Unreferenced
-// vertices are dropped.
-std::vector<TriangleMesh> SplitConnectedBodies(const TriangleMesh& mesh);
+// vertices are dropped. `source_faces`, when given, receives each body's
+// faces' indices in `mesh`, body after body (labels made per face of the
+// file follow its faces).
+std::vector<TriangleMesh> SplitConnectedBodies(const TriangleMesh& mesh,
+                                               std::vector<int>* source_faces = nullptr);
 
 // Each piece's volume and the volume of the convex hull MuJoCo builds for it
 // (its own qhull, read back from the compiled model's mesh graph).
 std::vector<PieceHull> MeasureHulls(const std::vector<TriangleMesh>& pieces);
+
+// Whether `folder` itself holds an object in a form below (a DexGraspNet
+// object folder, an MJCF/URDF, meshes); false for a set of objects. An
+// ambiguous folder counts as an object (its loading says why).
+bool HoldsObject(const std::filesystem::path& folder);
 
 // `root/<code>/`, with annotations (object.yaml, parts.json, regions.yaml,
 // tasks.json) read from `annotations/<code>/` first, then beside the object.

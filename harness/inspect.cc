@@ -144,9 +144,8 @@ std::string InspectAssets(const fs::path& path, const fs::path& annotations) {
   }
   if (fs::is_directory(path, ec)) {
     const assets::ObjectSet set(path, annotations);
-    const std::vector<std::string> codes = set.ObjectCodes();
-    if (codes.empty()) {
-      // The folder may be one object itself.
+    if (assets::HoldsObject(path)) {
+      // One object's folder; --annotations is that object's annotation folder.
       fs::path folder = path.lexically_normal();
       if (folder.filename().empty()) folder = folder.parent_path();
       const assets::RealObject object =
@@ -155,6 +154,12 @@ std::string InspectAssets(const fs::path& path, const fs::path& annotations) {
               .LoadObject(folder.filename().string());
       return fmt::format("object folder {}\n", path.string()) + DescribeRealObject(object);
     }
+    const std::vector<std::string> codes = set.ObjectCodes();
+    if (codes.empty())
+      throw InputError(fmt::format(
+          "{}: holds no object (expected coacd/decomposed.obj, an MJCF or URDF, or OBJ/STL/PLY "
+          "meshes, here or in its folders)",
+          path.string()));
     std::string out = fmt::format("object set at {}: {} objects\n", path.string(), codes.size());
     for (const std::string& code : codes) out += DescribeRealObject(set.LoadObject(code));
     return out;

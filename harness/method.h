@@ -76,6 +76,7 @@ struct StoredGrasp {
 // What a method may see of one trial. Ground truth sits only in `oracle`.
 struct MethodInput {
   const assets::HandModel* hand = nullptr;
+  std::string hand_name;                   // the suite's name for it (tables, imported files)
   std::string object;                      // the benchmark's object id
   std::string object_category;             // what it is ("mug"), as a VLM would name it
   std::optional<assets::ObjectTask> task;  // task units: the task, its instruction and part

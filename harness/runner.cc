@@ -79,6 +79,7 @@ class RunContext {
                        const MethodNeeds& needs) {
     MethodInput input;
     input.hand = &hand;
+    input.hand_name = suite_.hands[trial.hand].name;
     input.object = trial.object;
     input.object_category = object.category;
     if (const assets::ObjectTask* task = object.FindTask(trial.task); !trial.task.empty() && task)

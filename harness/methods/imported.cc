@@ -25,12 +25,16 @@ class ImportedMethod : public Method {
 
   MethodResult Plan(const MethodInput& input, MethodServices&) const override {
     const std::string task = input.task ? input.task->task : "";
+    // A line names the hand as the suite does, or by its model's name.
     const assets::ImportedGrasp* grasp = assets::FindImportedGrasp(
-        grasps_, input.object, task, input.hand->name, input.seed_index, input.object_scale);
+        grasps_, input.object, task, input.hand_name, input.seed_index, input.object_scale);
+    if (!grasp)
+      grasp = assets::FindImportedGrasp(grasps_, input.object, task, input.hand->name,
+                                        input.seed_index, input.object_scale);
     if (!grasp) {
       return MethodResult::Failure(
           "no_plan", fmt::format("{} has no grasp for object '{}', task '{}', hand '{}'",
-                                 file_.string(), input.object, task, input.hand->name));
+                                 file_.string(), input.object, task, input.hand_name));
     }
     GraspPlan plan;
     if (grasp->grasp_id) {

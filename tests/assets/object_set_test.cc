@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <set>
 
 #include "assets/error.h"
 #include "assets/mujoco_util.h"
@@ -117,6 +118,30 @@ TEST(ObjectSet, SplitsAMillimetrePlyIntoItsTouchingBodiesInMetres) {
   EXPECT_EQ(object.tasks->tasks[0].part, "head");
   EXPECT_TRUE(object.warnings.empty()) << object.warnings[0];
   EXPECT_FALSE(object.mass);
+}
+
+// Per-face labels name the file's faces: where the file lists the upper
+// body's faces first, the split (bodies by lowest vertex) still gives each
+// body its own faces' label.
+TEST(ObjectSet, PerFaceLabelsFollowTheFilesFacesAcrossTheSplit) {
+  ScratchDir dir("object-set-faces");
+  const TriangleMesh lower = gd::testing::BoxMesh({0, 0, 0}, {0.02, 0.01, 0.01});
+  const TriangleMesh upper = gd::testing::BoxMesh({0, 0, 0.01}, {0.02, 0.01, 0.04});
+  TriangleMesh file;
+  file.vertices.resize(3, 16);
+  file.vertices << lower.vertices, upper.vertices;
+  file.faces.resize(3, 24);
+  file.faces << (upper.faces.array() + 8).matrix(), lower.faces;
+  WriteFile(dir.path() / "tool" / "mesh.ply", AsciiPly({file}, ""));
+  std::vector<std::string> labels(12, "\"handle\"");
+  labels.resize(24, "\"head\"");
+  WriteFile(
+      dir.path() / "tool" / "parts.json",
+      fmt::format(R"({{"schema": 1, "per": "face", "labels": [{}]}})", fmt::join(labels, ", ")));
+  const RealObject object = ObjectSet(dir.path()).LoadObject("tool");
+  ASSERT_EQ(object.pieces.size(), 2u);
+  EXPECT_NEAR(object.pieces[0].Bounds().max().z(), 0.01, 1e-9);  // the lower body
+  EXPECT_EQ(object.piece_labels, (std::vector<std::string>{"head", "handle"}));
 }
 
 TEST(ObjectSet, MeasuresTheHullThatFillsAConcavityAndWarns) {
@@ -274,6 +299,12 @@ TEST(RealObjects, AnnotatedPartsTimesTheirMaterialsGiveTheMeasuredMass) {
     for (size_t i = 0; i < object.pieces.size(); ++i)
       mass += rho.at(object.piece_labels.at(i)) * object.hulls[i].mesh_volume_m3;
     EXPECT_NEAR(mass / object.mass->mass_kg, 1, 0.005) << tool;
+    // The annotations are inputs too (their hashes join the object's).
+    std::set<std::string> names;
+    for (const auto& file : object.files) names.insert(file.filename().string());
+    EXPECT_TRUE(names.count("parts.json") && names.count("tasks.json") &&
+                names.count("Inertia.yaml"))
+        << tool;
   }
 }
 

@@ -94,10 +94,11 @@ protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
 TEST(ImportedMethod, GraspsThroughDexDiffusersFormatGiveTheSameResults) {
   GD_REQUIRE_NUMPY();
   gd::testing::ScratchDir dir("imported-dexdiffuser");
+  // The suite's own name for the hand, which the converted lines use.
   const std::string base = R"(suite: dexdiffuser-test
 benchmarks:
   - {name: mini, split: mini}
-hands: [allegro]
+hands: [{name: dexdiffuser-allegro, source: allegro}]
 protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
 )";
   const fs::path heuristic =
@@ -138,7 +139,7 @@ protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
           rows + "}}\npickle.dump(res, open('res_diffuser.pkl', 'wb'))\n");
   ASSERT_EQ(
       std::system(fmt::format("cd '{}' && {} writer.py", dir.path().string(), kPython).c_str()), 0);
-  RunGdbench(fmt::format("import-grasps dexdiffuser '{}' --out '{}'",
+  RunGdbench(fmt::format("import-grasps dexdiffuser '{}' --hand dexdiffuser-allegro --out '{}'",
                          (dir.path() / "res_diffuser.pkl").string(),
                          (dir.path() / "dexdiffuser.jsonl").string()));
   const fs::path imported_run = RunInto(
@@ -147,7 +148,8 @@ protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
   int held = 0;
   for (const auto& [object, task_success] : exported) {
     held += task_success.second == 1;
-    EXPECT_EQ(imported.at("allegro|" + object + "|" + task_success.first), task_success.second)
+    EXPECT_EQ(imported.at("dexdiffuser-allegro|" + object + "|" + task_success.first),
+              task_success.second)
         << object;
   }
   EXPECT_GT(held, 0);

@@ -41,6 +41,11 @@ TEST(InspectAssetsTest, AFolderOfRealObjectsListsEachWithItsUnitAndParts) {
                               "millimeters')"));
   EXPECT_THAT(text, HasSubstr("size 0.0312 x 0.3115 x 0.1240"));  // the hammer, in metres
   EXPECT_THAT(text, HasSubstr("parts: handle (4 pieces), body (45 pieces); from regions.yaml"));
+  // One DexGraspNet object's folder is that object, not a set holding `coacd`.
+  EXPECT_THAT(gd::harness::InspectAssets(gd::testing::SharedDataDir() /
+                                         "dexgraspnet_sample/meshdata/"
+                                         "core-mug-8570d9a8d24cb0acbebd3c0c0c70fb03"),
+              HasSubstr("core-mug-8570d9a8d24cb0acbebd3c0c0c70fb03 (dexgraspnet)"));
   gd::testing::ScratchDir empty("inspect-empty");
   EXPECT_THAT(gd::testing::InputErrorOf([&] { gd::harness::InspectAssets(empty.path()); }),
               HasSubstr("holds no object (expected coacd/decomposed.obj, an MJCF or URDF"));
