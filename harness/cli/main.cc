@@ -31,6 +31,7 @@
 #include "harness/cli/survey_command.h"
 #include "harness/demo_generation.h"
 #include "harness/inspect.h"
+#include "harness/nightly.h"
 #include "harness/part_figure.h"
 #include "harness/registry.h"
 #include "harness/runner.h"
@@ -106,6 +107,30 @@ int Run(const gd::harness::Suite& suite, gd::harness::RunOptions options,
       report.trials_in_suite, report.trials_in_shard, report.already_done, report.ran,
       report.errors, report.seconds, options.out.string());
   return 0;
+}
+
+// `nightly`: the run, its place in the history and its comparison with the
+// last comparable night; exit 3 on a significant regression.
+int Nightly(const gd::harness::Suite& suite, const gd::harness::NightlyOptions& options,
+            const std::string& columns) {
+  for (const std::string& note : suite.notes) std::cerr << "gdbench: note: " << note << "\n";
+  const gd::harness::NightlyResult result = gd::harness::RunNightly(suite, options);
+  std::cout << gd::results::FormatTable(result.report.summary, gd::results::TableFormat::kMarkdown,
+                                        ColumnsOf(columns));
+  if (result.previous) {
+    std::cout << fmt::format("\nAgainst night {} ({}, git {}):\n\n", result.previous->id,
+                             result.previous->recorded_at, result.previous->git)
+              << gd::results::FormatRunComparison(result.comparisons, options.alpha);
+  }
+  std::cerr << fmt::format(
+      "gdbench: night {} of {} recorded ({} run, {} errors, {:.1f} s); {}\n", result.night.id,
+      options.history.string(), result.report.ran, result.report.errors, result.report.seconds,
+      result.previous ? fmt::format("{} group(s) compared with night {}, {} significant "
+                                    "regression(s) at p < {}",
+                                    result.comparisons.size(), result.previous->id,
+                                    result.night.regressions, options.alpha)
+                      : "not compared: " + result.not_compared);
+  return result.night.regressions > 0 ? 3 : 0;
 }
 
 // `assets label-parts`: labels an object's pieces, faces or points by a
@@ -487,6 +512,20 @@ int main(int argc, char** argv) {
                   "key.path=value, e.g. protocol.test_time=1 hands.0.kp=10");
   add_run_options(run);
   run->footer(KindsFooter());
+
+  CLI::App* nightly = app.add_subcommand(
+      "nightly",
+      "Run a suite as tonight's run: append its summary to a history and compare it, trial by "
+      "trial, with the last night of the same suite and config (exit 3 on a significant drop)");
+  gd::harness::NightlyOptions nightly_options;
+  std::string nightly_suite;
+  std::vector<std::string> nightly_overrides;
+  nightly->add_option("SUITE", nightly_suite, "Suite file")->required()->check(CLI::ExistingFile);
+  nightly->add_option("OVERRIDES", nightly_overrides, "key.path=value, as for run");
+  nightly->add_option("--history", nightly_options.history, "The history (SQLite; made if absent)")
+      ->required();
+  nightly->add_option("--alpha", nightly_options.alpha, "Significance level of the paired test");
+  add_run_options(nightly);
 
   CLI::App* eval = app.add_subcommand("eval",
                                       "Evaluate stored grasps: a dataset's own grasps "
@@ -873,9 +912,15 @@ int main(int argc, char** argv) {
 
   try {
     ParseShard(shard, run_options);
-    if (run->parsed() || eval->parsed() || demo_generate->parsed()) InstallStopHandlers();
+    if (run->parsed() || nightly->parsed() || eval->parsed() || demo_generate->parsed())
+      InstallStopHandlers();
     if (run->parsed()) {
       return Run(gd::harness::LoadSuite(suite_path, overrides), run_options, columns);
+    }
+    if (nightly->parsed()) {
+      nightly_options.run = run_options;
+      return Nightly(gd::harness::LoadSuite(nightly_suite, nightly_overrides), nightly_options,
+                     columns);
     }
     if (eval->parsed() && benchmark == "taskgrasp") {
       if (predictions.empty() || split.size() != 3 || split[1] != '/' ||
@@ -977,7 +1022,7 @@ int main(int argc, char** argv) {
       std::cerr << fmt::format(
           "gdbench: {} group(s) compared, {} significant regression(s) at p < {}\n",
           comparisons.size(), regressions, compare_alpha);
-      return regressions > 0 ? 1 : 0;
+      return regressions > 0 ? 3 : 0;
     }
     if (figures->parsed()) {
       for (const fs::path& file : gd::harness::WriteAcrossHandsFigures(figures_dir, figures_camera))

@@ -44,13 +44,13 @@ int Compare(const fs::path& a, const fs::path& b, const fs::path& out) {
   return WEXITSTATUS(status);
 }
 
-TEST(CompareCliTest, ExitsOneOnASignificantRegressionOnly) {
+TEST(CompareCliTest, ExitsThreeOnASignificantRegressionOnly) {
   gd::testing::ScratchDir dir("compare_cli");
   WriteRun(dir.path() / "good", 12, 10);
   WriteRun(dir.path() / "bad", 12, 2);
   WriteRun(dir.path() / "same", 12, 9);
   const fs::path out = dir.path() / "out.txt";
-  EXPECT_EQ(Compare(dir.path() / "good", dir.path() / "bad", out), 1);
+  EXPECT_EQ(Compare(dir.path() / "good", dir.path() / "bad", out), 3);
   EXPECT_NE(gd::testing::ReadFile(out).find("regression"), std::string::npos);
   EXPECT_EQ(Compare(dir.path() / "bad", dir.path() / "good", out), 0);  // an improvement
   EXPECT_EQ(Compare(dir.path() / "good", dir.path() / "same", out),
