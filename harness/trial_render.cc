@@ -268,7 +268,7 @@ void RenderTrialViews(const RenderSpec& spec, const TrialRenderInput& input,
       std::tie(center, radius) = render::BoundingBall(m, d, object_geoms);
     }
     decor.ground_center_W = center;
-    decor.ground_half_extent_m = 4 * radius;
+    decor.ground_half_extent_m = 20 * radius;  // past the cameras, which stand ~4 radii off
     if (scene.layout.support_geom >= 0) decor.hidden_geoms.push_back(scene.layout.support_geom);
     if (!input.scene_has_object)
       decor.hidden_geoms.insert(decor.hidden_geoms.end(), scene.layout.object_geoms.begin(),

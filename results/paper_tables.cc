@@ -1,6 +1,5 @@
 #include "results/paper_tables.h"
 
-#include <cairo-svg.h>
 #include <cairo.h>
 #include <fmt/format.h>
 #include <fnmatch.h>
@@ -9,6 +8,7 @@
 #include <map>
 #include <set>
 
+#include "results/cairo_file.h"
 #include "results/error.h"
 
 namespace gd::results {
@@ -373,29 +373,12 @@ std::vector<FigureBar> WritePaperFigure(const std::vector<TrialRecord>& records,
                                         const std::filesystem::path& path) {
   if (options.layout != PaperLayout::kAblation && options.layout != PaperLayout::kGenerators)
     throw ResultsError("a figure is drawn for the ablation or generators layout");
-  const std::string ext = path.extension().string();
-  if (ext != ".svg" && ext != ".png")
-    throw ResultsError(fmt::format("{}: a figure is written as .svg or .png", path.string()));
   const Table table = Build(records, ratings, options);
   double width = 0, height = 0;
   DrawFigure(table, nullptr, &width, &height);
-  cairo_surface_t* surface =
-      ext == ".svg" ? cairo_svg_surface_create(path.c_str(), width, height)
-                    : cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(width),
-                                                 static_cast<int>(height));
-  cairo_t* cr = cairo_create(surface);
-  const std::vector<FigureBar> bars = DrawFigure(table, cr, &width, &height);
-  cairo_destroy(cr);
-  cairo_surface_flush(surface);
-  cairo_status_t status = cairo_surface_status(surface);
-  if (status == CAIRO_STATUS_SUCCESS && ext == ".png")
-    status = cairo_surface_write_to_png(surface, path.c_str());
-  cairo_surface_finish(surface);
-  if (status == CAIRO_STATUS_SUCCESS) status = cairo_surface_status(surface);
-  cairo_surface_destroy(surface);
-  if (status != CAIRO_STATUS_SUCCESS)
-    throw ResultsError(
-        fmt::format("{}: cannot be written: {}", path.string(), cairo_status_to_string(status)));
+  std::vector<FigureBar> bars;
+  WriteCairoFile(path, width, height,
+                 [&](cairo_t* cr) { bars = DrawFigure(table, cr, &width, &height); });
   return bars;
 }
 

@@ -13,9 +13,11 @@ enum class TableFormat { kMarkdown, kLatex, kCsv, kJson };
 // in the row labels when there are several.
 enum class TableColumns { kBySplit, kByHand };
 
-// Text for a Markdown cell ('|' escaped) and for LaTeX (its special characters).
+// Text for a Markdown cell ('|' escaped), for LaTeX (its special
+// characters) and for HTML text and attribute values (& < > " ').
 std::string EscapeMarkdown(const std::string& text);
 std::string EscapeLatex(const std::string& text);
+std::string EscapeHtml(const std::string& text);
 
 // "md", "tex", "csv", "json"; throws ResultsError naming the text otherwise.
 TableFormat ParseTableFormat(std::string_view text);

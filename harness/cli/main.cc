@@ -40,6 +40,7 @@
 #include "harness/taskgrasp_eval.h"
 #include "harness/trial_render.h"
 #include "render/raycast.h"
+#include "results/dashboard.h"
 #include "results/error.h"
 #include "results/paired.h"
 #include "results/paper_tables.h"
@@ -527,6 +528,21 @@ int main(int argc, char** argv) {
   nightly->add_option("--alpha", nightly_options.alpha, "Significance level of the paired test");
   add_run_options(nightly);
 
+  CLI::App* dashboard =
+      app.add_subcommand("dashboard",
+                         "Write a static page over a nightly history: trends, the latest table, "
+                         "its regressions with their trials' renders");
+  std::string dashboard_db, dashboard_out;
+  gd::results::DashboardOptions dashboard_options;
+  dashboard->add_option("DB", dashboard_db, "The history (gdbench nightly --history)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  dashboard->add_option("--out", dashboard_out, "The folder for index.html")->required();
+  dashboard->add_option("--alpha", dashboard_options.alpha,
+                        "Significance level of the paired test");
+  dashboard->add_option("--camera", dashboard_options.camera,
+                        "The render linked for a regressed trial");
+
   CLI::App* eval = app.add_subcommand("eval",
                                       "Evaluate stored grasps: a dataset's own grasps "
                                       "(dexgraspnet), or a method's predictions (taskgrasp)");
@@ -921,6 +937,14 @@ int main(int argc, char** argv) {
       nightly_options.run = run_options;
       return Nightly(gd::harness::LoadSuite(nightly_suite, nightly_overrides), nightly_options,
                      columns);
+    }
+    if (dashboard->parsed()) {
+      const gd::results::DashboardResult page = gd::results::WriteDashboard(
+          gd::results::RunHistory::Open(dashboard_db), dashboard_out, dashboard_options);
+      std::cout << page.files.front().string() << "\n";
+      std::cerr << fmt::format("gdbench: {} groups, {} regression(s) in the latest night\n",
+                               page.groups, page.latest_regressions);
+      return 0;
     }
     if (eval->parsed() && benchmark == "taskgrasp") {
       if (predictions.empty() || split.size() != 3 || split[1] != '/' ||

@@ -16,6 +16,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+constexpr char kChromium[] = "/usr/bin/chromium";
+
 int Nightly(const fs::path& suite, const fs::path& history, const fs::path& out,
             const fs::path& log) {
   const int status = std::system(fmt::format("'{}' nightly '{}' --history '{}' --out '{}' "
@@ -35,6 +37,7 @@ benchmarks: [{name: mini, split: mini}]
 hands: [allegro]
 methods: [heuristic-palm-facing]
 protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
+render: {enabled: true, width: 160, height: 120, cameras: [front]}
 )");
   // The first night has nothing to compare with; the second the same trials.
   ASSERT_EQ(Nightly(suite, history, dir.path() / "n1", log), 0) << gd::testing::ReadFile(log);
@@ -52,6 +55,7 @@ protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
   for (auto& r : records) {
     held += r.metrics.at("success") == 1;
     r.metrics["success"] = 1;
+    r.outcome = "held";
   }
   store.PutBatch(records);
   ASSERT_LT(held + 6, static_cast<int>(records.size()));  // enough clusters to tell
@@ -78,6 +82,39 @@ protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
   EXPECT_EQ(Nightly(suite, dir.path() / "n1/results.sqlite", dir.path() / "n4", log), 2)
       << gd::testing::ReadFile(log);
   EXPECT_NE(gd::testing::ReadFile(log).find("not a nightly history"), std::string::npos);
+
+  // The dashboard over the three nights: one trend, the latest night's drop
+  // flagged, with the renders of the trials that held the night before.
+  const fs::path page = dir.path() / "dashboard";
+  ASSERT_EQ(std::system(fmt::format("'{}' dashboard '{}' --out '{}' > '{}' 2>&1", GD_GDBENCH,
+                                    history.string(), page.string(), log.string())
+                            .c_str()),
+            0)
+      << gd::testing::ReadFile(log);
+  const std::string html = gd::testing::ReadFile(page / "index.html");
+  EXPECT_NE(html.find("trend_0.svg"), std::string::npos);
+  EXPECT_EQ(html.find("trend_1.svg"), std::string::npos);
+  EXPECT_NE(html.find("<tr class=\"regression\">"), std::string::npos);
+  EXPECT_NE(html.find("../n3/renders/"), std::string::npos) << html;
+  EXPECT_NE(gd::testing::ReadFile(page / "trend_0.svg").find("<svg"), std::string::npos);
+
+  // And as a reader's browser shows it.
+  if (!fs::exists(kChromium)) {
+    const std::string why = fmt::format("{} is absent: scripts/setup.sh installs it", kChromium);
+    if (std::getenv("CI") != nullptr) FAIL() << why;
+    GTEST_SKIP() << why;
+  }
+  const fs::path browser = fs::path(GD_SOURCE_DIR) / "tests/harness/browser";
+  const char* keep = std::getenv("GD_DASHBOARD_SCREENSHOT");
+  const fs::path screenshot = keep ? fs::path(keep) : dir.path() / "dashboard.png";
+  ASSERT_EQ(
+      std::system(fmt::format("node '{}' '{}' 1 1 '{}' > '{}' 2>&1",
+                              (browser / "dashboard_test.mjs").string(),
+                              (page / "index.html").string(), screenshot.string(), log.string())
+                      .c_str()),
+      0)
+      << gd::testing::ReadFile(log);
+  EXPECT_TRUE(fs::is_regular_file(screenshot));
 }
 
 }  // namespace
