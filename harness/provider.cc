@@ -46,12 +46,6 @@ void CheckSpec(const ProviderSpec& spec) {
     throw InputError(fmt::format("{}: retries must be >= 0, found {}", who, spec.retries));
 }
 
-std::string ShellQuote(const std::string& text) {
-  std::string quoted = "'";
-  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return quoted + "'";
-}
-
 std::string ReplaceAll(std::string text, const std::string& from, const std::string& to) {
   for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at + to.size()))
     text.replace(at, from.size(), to);
@@ -479,6 +473,12 @@ std::vector<int> UniformKeyFrames(int frame_count, int k) {
   const int64_t span = frame_count - 1, steps = k - 1;
   for (int64_t i = 0; i < k; ++i) frames.push_back(int((2 * i * span + steps) / (2 * steps)));
   return frames;
+}
+
+std::string ShellQuote(const std::string& text) {
+  std::string quoted = "'";
+  for (char c : text) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
 }
 
 }  // namespace gd::harness

@@ -142,4 +142,7 @@ VerifiedResult GenerateVerified(const std::function<ProviderResult(int attempt)>
 // when either is <= 0. For the verifier's key frames.
 std::vector<int> UniformKeyFrames(int frame_count, int k);
 
+// `text` single-quoted for a POSIX shell (provider shell commands, Slurm scripts).
+std::string ShellQuote(const std::string& text);
+
 }  // namespace gd::harness

@@ -35,6 +35,7 @@
 #include "harness/part_figure.h"
 #include "harness/registry.h"
 #include "harness/runner.h"
+#include "harness/slurm.h"
 #include "harness/stop.h"
 #include "harness/suite.h"
 #include "harness/taskgrasp_eval.h"
@@ -528,6 +529,29 @@ int main(int argc, char** argv) {
   nightly->add_option("--alpha", nightly_options.alpha, "Significance level of the paired test");
   add_run_options(nightly);
 
+  CLI::App* submit = app.add_subcommand(
+      "submit",
+      "Run a suite on a Slurm cluster: a job array, one resumable shard per task, and a merge "
+      "job after it (OUT/merged)");
+  std::string submit_suite, submit_out;
+  std::vector<std::string> submit_overrides;
+  bool submit_slurm = false, submit_dry_run = false;
+  gd::harness::SlurmOptions slurm;
+  submit->add_option("SUITE", submit_suite, "Suite file")->required()->check(CLI::ExistingFile);
+  submit->add_option("OVERRIDES", submit_overrides, "key.path=value, as for run");
+  submit->add_option("--out", submit_out, "Output folder: OUT/shard_I, OUT/merged, OUT/slurm")
+      ->required()
+      ->check(non_empty);
+  submit->add_flag("--slurm", submit_slurm, "Submit to Slurm (the scheduler supported)")
+      ->required();
+  submit->add_option("--shards", slurm.shards, "Array tasks, one shard each")
+      ->check(CLI::PositiveNumber);
+  submit->add_option("--partition", slurm.partition, "Slurm partition (default: the cluster's)");
+  submit->add_option("--time", slurm.time, "Slurm time limit per task, e.g. 02:00:00");
+  submit->add_option("--cpus-per-task", slurm.cpus_per_task, "CPUs per task, its --threads")
+      ->check(CLI::PositiveNumber);
+  submit->add_flag("--dry-run", submit_dry_run, "Print the scripts and commands; submit nothing");
+
   CLI::App* dashboard =
       app.add_subcommand("dashboard",
                          "Write a static page over a nightly history: trends, the latest table, "
@@ -937,6 +961,27 @@ int main(int argc, char** argv) {
       nightly_options.run = run_options;
       return Nightly(gd::harness::LoadSuite(nightly_suite, nightly_overrides), nightly_options,
                      columns);
+    }
+    if (submit->parsed()) {
+      // Bad input stops here, not on the cluster.
+      gd::harness::LoadSuite(submit_suite, submit_overrides);
+      const gd::harness::SlurmScripts scripts = gd::harness::MakeSlurmScripts(
+          fs::read_symlink("/proc/self/exe"), submit_suite, submit_overrides, submit_out, slurm);
+      if (submit_dry_run) {
+        std::cout << "# " << (scripts.dir / "array.sbatch").string() << "\n"
+                  << scripts.array << "\n# " << (scripts.dir / "merge.sbatch").string() << "\n"
+                  << scripts.merge << "\n# submitted as:\n"
+                  << "sbatch --parsable " << (scripts.dir / "array.sbatch").string() << "\n"
+                  << "sbatch --parsable --dependency=afterok:<array job> "
+                  << (scripts.dir / "merge.sbatch").string() << "\n";
+        return 0;
+      }
+      const gd::harness::SlurmSubmission jobs = gd::harness::SubmitToSlurm(scripts);
+      std::cout << fmt::format(
+          "submitted job array {} ({} shards) and merge job {} after it; results in {}\n",
+          jobs.array_job, slurm.shards, jobs.merge_job,
+          (fs::absolute(submit_out) / "merged").string());
+      return 0;
     }
     if (dashboard->parsed()) {
       const gd::results::DashboardResult page = gd::results::WriteDashboard(

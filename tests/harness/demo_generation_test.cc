@@ -118,7 +118,7 @@ TEST(DemoGenerationTest, AFailingHandEstimatorFailsTheTryWithItsReason) {
                          Providers(prepared, fmt::format(R"([/bin/sh, "{}"])", fail.string())));
   const gd::harness::VerifiedResult result =
       gd::harness::GenerateDemo(gd::harness::ReadDemoGenerationSpec(dir.path() / "providers.yaml"),
-                                {"mini-mug", "drink", "handle", ""}, dir.path() / "cache");
+                                {"mini-mug", "drink", "handle", "", {}}, dir.path() / "cache");
   EXPECT_FALSE(result.accepted());
   EXPECT_EQ(result.outcome, gd::harness::VerificationOutcome::kGeneratorFailed);
   EXPECT_NE(result.reason.find("exited with code 3"), std::string::npos) << result.reason;
@@ -141,7 +141,7 @@ TEST(DemoGenerationTest, AFailingHandEstimatorFailsTheTryWithItsReason) {
                                         prepared.string())));
     const gd::harness::VerifiedResult bad_record = gd::harness::GenerateDemo(
         gd::harness::ReadDemoGenerationSpec(dir.path() / "record.yaml"),
-        {"mini-mug", "drink", "handle", ""}, dir.path() / fmt::format("cache-{}", n++));
+        {"mini-mug", "drink", "handle", "", {}}, dir.path() / fmt::format("cache-{}", n++));
     EXPECT_FALSE(bad_record.accepted());
     EXPECT_EQ(bad_record.outcome, gd::harness::VerificationOutcome::kGeneratorFailed);
     EXPECT_NE(bad_record.reason.find(expected), std::string::npos) << bad_record.reason;

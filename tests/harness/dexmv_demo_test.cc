@@ -133,9 +133,11 @@ protocol: {{name: dexgraspnet, test_time: 0.3, settle_time: 0.1}}
   options.out = dir.path() / "default";
   const std::string full = yaml.substr(0, yaml.find(", pipeline:")) + "}\nprotocol: dexgraspnet\n";
   gd::harness::RunSuite(gd::harness::ParseSuite(full, "full.yaml", dir.path()), options);
-  for (const auto& r : gd::results::RunStore::Open(options.out / "results.sqlite").LoadAll())
-    if (r.task == "pick up")
+  for (const auto& r : gd::results::RunStore::Open(options.out / "results.sqlite").LoadAll()) {
+    if (r.task == "pick up") {
       EXPECT_THAT(r.reason, HasSubstr("the demonstration's camera is unknown"));
+    }
+  }
 }
 
 // The synthetic generator's object poses are its truth: the variant that

@@ -183,8 +183,9 @@ TEST(TrialRenderTest, ViewsShowPartsContactsAndALightBackground) {
       ASSERT_FALSE(image.empty());
       // The front view's top corner is sky: the light background (0.96, 0.96,
       // 0.95); the iso view looks down on the ground there.
-      if (std::string(camera) == "front")
+      if (std::string(camera) == "front") {
         EXPECT_EQ(image.at<cv::Vec3b>(0, 0), cv::Vec3b(242, 245, 245));
+      }
       // The label image is of the scene alone: its support plane (which the
       // views replace by a finite slab) fills the iso view's corner.
       const cv::Mat labels = cv::imread(base.string() + "_label.png", cv::IMREAD_GRAYSCALE);
