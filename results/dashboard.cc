@@ -189,7 +189,10 @@ tr.regression td {{ background: #fde8e8; }}
       EscapeHtml(latest.suite), nights.size(), latest.id, EscapeHtml(latest.recorded_at),
       EscapeHtml(latest.git), EscapeHtml(latest.config_hash));
   int k = 0;
-  for (const auto& [key, points] : trends) {
+  for (const auto& entry : trends) {
+    // Named, not a structured binding: clang 14 does not capture those in lambdas.
+    const GroupKey& key = entry.first;
+    const std::vector<TrendPoint>& points = entry.second;
     const std::string name = fmt::format("trend_{}.svg", k++);
     WriteCairoFile(out / name, 360, 160, [&](cairo_t* cr) {
       DrawTrend(cr, 360, 160, points, static_cast<int>(nights.size()),
