@@ -16,7 +16,11 @@ packages=(
   texlive-latex-recommended libcairo2-dev
   clang libclang-rt-14-dev
   chromium
+  munge slurmctld slurmd slurm-client
 )
+# The Slurm test starts its own private munged, slurmctld and slurmd
+# (tests/harness/slurm_cluster.sh); the packages' system services are left
+# as Debian installs them.
 # The survey's browser test drives Chromium from Node (playwright-core, which
 # the build installs with npm). Node may come from elsewhere (e.g. NodeSource):
 # take Debian's only when there is none.
