@@ -172,9 +172,18 @@ std::shared_ptr<fcl::CollisionGeometryd> FclShape(const mjModel* m, int g) {
 
 }  // namespace
 
+double ObjectDistance::GapLowerBound(const mjModel* m, const Eigen::Isometry3d& X_OG, int g) const {
+  if (m->geom_type[g] == mjGEOM_PLANE) return -std::numeric_limits<double>::infinity();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (const Piece& piece : impl_->pieces)
+    nearest = std::min(nearest, piece.box.exteriorDistance(X_OG.translation()));
+  return nearest - m->geom_rbound[g];
+}
+
 ObjectDistance::Gap ObjectDistance::GeomGap(const mjModel* m, const mjData* d, int g,
-                                            const Eigen::Isometry3d& X_OW) const {
+                                            const Eigen::Isometry3d& X_OW, double beyond) const {
   const Eigen::Isometry3d X_OG = X_OW * GeomPose(d, g);
+  if (const double bound = GapLowerBound(m, X_OG, g); bound > beyond) return {bound, {}, {}, -1};
   const std::shared_ptr<fcl::CollisionGeometryd> shape = FclShape(m, g);
   if (!shape) return {std::numeric_limits<double>::infinity(), {}, {}, -1};
   fcl::Transform3d X = fcl::Transform3d::Identity();
@@ -200,15 +209,16 @@ std::vector<int> ObjectDistance::ContactsPerFace(const mjModel* m, const mjData*
                                                  double max_distance) const {
   std::vector<int> counts(num_faces(), 0);
   for (int g : geoms) {
-    const Gap gap = GeomGap(m, d, g, X_OW);
+    const Gap gap = GeomGap(m, d, g, X_OW, max_distance);
     if (gap.face >= 0 && gap.distance <= max_distance) ++counts[gap.face];
   }
   return counts;
 }
 
 double ObjectDistance::GeomSignedDistance(const mjModel* m, const mjData* d, int g,
-                                          const Eigen::Isometry3d& X_OW) const {
+                                          const Eigen::Isometry3d& X_OW, double beyond) const {
   const Eigen::Isometry3d X_OG = X_OW * GeomPose(d, g);
+  if (const double bound = GapLowerBound(m, X_OG, g); bound > beyond) return bound;
   const std::shared_ptr<fcl::CollisionGeometryd> shape = FclShape(m, g);
   if (!shape) return std::numeric_limits<double>::infinity();
   fcl::Transform3d X = fcl::Transform3d::Identity();

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -32,9 +33,13 @@ class ObjectDistance {
 
   // Signed distance of a MuJoCo geom's surface (sphere, capsule, box,
   // cylinder, ellipsoid, mesh) at its pose in `d`: > 0 is the gap, < 0 the
-  // deepest penetration. X_OW maps world to object coordinates.
+  // deepest penetration. X_OW maps world to object coordinates. A geom whose
+  // bounding sphere is farther than `beyond` (m) from every piece's bounding
+  // box gets that lower bound of its gap (> beyond) instead of the exact
+  // distance: callers that only ask "nearer than beyond?" skip FCL's query.
   double GeomSignedDistance(const mjModel* m, const mjData* d, int geom,
-                            const Eigen::Isometry3d& X_OW) const;
+                            const Eigen::Isometry3d& X_OW,
+                            double beyond = std::numeric_limits<double>::infinity()) const;
 
   // For a geom clear of the object: the gap and the nearest points, in O.
   struct Gap {
@@ -46,7 +51,9 @@ class ObjectDistance {
     // geom types FCL does not take.
     int face = -1;
   };
-  Gap GeomGap(const mjModel* m, const mjData* d, int geom, const Eigen::Isometry3d& X_OW) const;
+  // `beyond` as for GeomSignedDistance: past it, distance is a lower bound and face -1.
+  Gap GeomGap(const mjModel* m, const mjData* d, int geom, const Eigen::Isometry3d& X_OW,
+              double beyond = std::numeric_limits<double>::infinity()) const;
 
   // Triangles over all pieces, the length of ContactsPerFace's result.
   int num_faces() const;
@@ -59,6 +66,10 @@ class ObjectDistance {
                                    const Eigen::Isometry3d& X_OW, double max_distance) const;
 
  private:
+  // A lower bound of the gap of geom g at X_OG (its bounding sphere against
+  // the pieces' boxes); -inf for a plane, which has no bounding sphere.
+  double GapLowerBound(const mjModel* m, const Eigen::Isometry3d& X_OG, int g) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -113,7 +113,8 @@ std::vector<double> SqueezeDelta(const SuccessProtocol& protocol,
   const Eigen::Isometry3d X_WO = ObjectPose(scene, d), X_OW = X_WO.inverse();
   for (int g : L.hand_geoms) {
     if (done[g]) continue;
-    const ObjectDistance::Gap gap = object.GeomGap(m, d, g, X_OW);
+    const ObjectDistance::Gap gap =
+        object.GeomGap(m, d, g, X_OW, protocol.squeeze_contact_distance);
     if (!(gap.distance > 0 && gap.distance < protocol.squeeze_contact_distance)) continue;
     const Eigen::Vector3d n = X_WO.linear() * (gap.p_geom - gap.p_object).normalized();
     add_row(m->geom_bodyid[g], X_WO * gap.p_geom, n, gap.distance);
@@ -214,6 +215,47 @@ struct Extremes {
   }
 };
 
+// What mj_step reads of mjData besides the model: the state, the inputs and
+// the solver's warm start. Restoring it gives bitwise the steps the saved
+// data would take, without mj_makeData's allocation (megabytes, every page
+// touched) or mj_copyData's full copy per test.
+class SimulationState {
+ public:
+  explicit SimulationState(const mjModel* m)
+      : qpos_(m->nq),
+        qvel_(m->nv),
+        qacc_warmstart_(m->nv),
+        qfrc_applied_(m->nv),
+        act_(m->na),
+        ctrl_(m->nu),
+        mocap_pos_(3 * m->nmocap),
+        mocap_quat_(4 * m->nmocap),
+        xfrc_applied_(6 * m->nbody) {}
+  void Save(const mjData* d) {
+    ForEachArray(d, [](std::vector<mjtNum>& kept, const mjtNum* live) {
+      std::copy(live, live + kept.size(), kept.begin());
+    });
+    time_ = d->time;
+  }
+  void Restore(mjData* d) {
+    ForEachArray(d, [](std::vector<mjtNum>& kept, mjtNum* live) {
+      std::copy(kept.begin(), kept.end(), live);
+    });
+    d->time = time_;
+  }
+
+ private:
+  template <typename Data, typename F>
+  void ForEachArray(Data* d, F&& f) {
+    f(qpos_, d->qpos), f(qvel_, d->qvel), f(qacc_warmstart_, d->qacc_warmstart);
+    f(qfrc_applied_, d->qfrc_applied), f(act_, d->act), f(ctrl_, d->ctrl);
+    f(mocap_pos_, d->mocap_pos), f(mocap_quat_, d->mocap_quat), f(xfrc_applied_, d->xfrc_applied);
+  }
+  std::vector<mjtNum> qpos_, qvel_, qacc_warmstart_, qfrc_applied_, act_, ctrl_, mocap_pos_,
+      mocap_quat_, xfrc_applied_;
+  mjtNum time_ = 0;
+};
+
 }  // namespace
 
 double PartIdentification(const std::vector<int>& contacts_per_piece,
@@ -241,6 +283,7 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
     p.name = name;
     p.version = 1;
     p.success_rule = "contact";
+    p.settled_time = 0.2;  // as when its figures were measured
     return p;
   }
   if (name == "dexgraspbench") {
@@ -405,7 +448,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   const Eigen::Isometry3d X_OW = ObjectPose(scene, d).inverse();
   for (int g : L.hand_geoms) {
     result.penetration_max =
-        std::max(result.penetration_max, -object_distance.GeomSignedDistance(m, d, g, X_OW));
+        std::max(result.penetration_max, -object_distance.GeomSignedDistance(m, d, g, X_OW, 0));
   }
   result.self_collision = SelfCollision(m, d, L);
   if (L.support_geom >= 0) result.support_penetration = DeepestSupportContact(d, L);
@@ -587,18 +630,24 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   double* force = d->xfrc_applied + 6 * L.object_body;
   if (supported) force[2] = -mass * protocol.pull_acceleration;  // its weight, on the table
   Extremes squeeze;
+  // With stop_when_decided, the closing ends once the pose rule has failed:
+  // the extremes only grow, so no test can pass after it.
+  bool moved_out = false;
   auto track_squeeze = [&] {
-    if (check_every == 0) squeeze.Add(result.reference, object_pose());
+    if (check_every != 0) return;
+    squeeze.Add(result.reference, object_pose());
+    moved_out = protocol.stop_when_decided && rule.pose &&
+                (squeeze.translation > protocol.max_translation || squeeze.rotation > max_rotation);
   };
   bool ok = true;
-  for (int i = 1; ok && i <= approach_steps; ++i) {
+  for (int i = 1; ok && !moved_out && i <= approach_steps; ++i) {
     const double s = progress(i, approach_steps);
     set_mocap(start.X_WR, X_WR_grasp, s);
     set_targets(start.q, q_grasp, s);
     ok = step();
     track_squeeze();
   }
-  for (int i = 1; ok && i <= squeeze_steps; ++i) {
+  for (int i = 1; ok && !moved_out && i <= squeeze_steps; ++i) {
     const double s = progress(i, squeeze_steps);
     if (grasp.squeeze) set_mocap(X_WR_grasp, X_WR_squeeze, s);
     set_targets(q_grasp, q_squeeze, s);
@@ -606,11 +655,11 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     track_squeeze();
   }
   set_targets(q_squeeze, q_squeeze, 0);
-  for (int i = 1; ok && i <= settle_steps; ++i) {
+  for (int i = 1; ok && !moved_out && i <= settle_steps; ++i) {
     ok = step();
     track_squeeze();
   }
-  for (int i = 1; ok && i <= lift_steps; ++i) {
+  for (int i = 1; ok && !moved_out && i <= lift_steps; ++i) {
     Eigen::Isometry3d X_WR = X_WR_squeeze;
     X_WR.translation() += lift_offset(i * dt);
     set_mocap(X_WR, X_WR, 0);
@@ -628,8 +677,21 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   result.squeeze_max_rotation = squeeze.rotation;
   Eigen::Isometry3d X_WR_test = X_WR_squeeze;
   X_WR_test.translation() += lift_offset(lift_steps * dt);
-  const std::unique_ptr<mjData, void (*)(mjData*)> squeezed(mj_makeData(m), mj_deleteData);
-  mj_copyData(squeezed.get(), m, d);
+  if (moved_out) {
+    result.verdict = GraspVerdict::kFailed;
+    const bool touching = HandObjectContacts(m, d, L) > 0;
+    result.outcome = touching ? "moved" : "dropped";
+    result.reason = fmt::format(
+        "closing the hand: the object moved up to {:.1f} mm and turned up to {:.1f}° relative to "
+        "the {} (bound {:g} mm, {:g}°){}",
+        1e3 * squeeze.translation, squeeze.rotation * 180 / M_PI, world_frame ? "world" : "hand",
+        1e3 * protocol.max_translation, protocol.max_rotation_deg,
+        touching ? "" : " and lost contact");
+    result.sim_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    return result;
+  }
+  SimulationState squeezed(m);
+  squeezed.Save(d);
 
   result.verdict = GraspVerdict::kHeld;
   result.outcome = "held";
@@ -637,7 +699,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
       lift_shake ? std::vector<Eigen::Vector3d>{{0, 0, -1}}
                  : std::vector<Eigen::Vector3d>(std::begin(kDirections), std::end(kDirections));
   for (const Eigen::Vector3d& direction : directions) {
-    mj_copyData(d, m, squeezed.get());
+    squeezed.Restore(d);
     DirectionOutcome out;
     out.direction = direction;
     Extremes extremes = squeeze;

@@ -17,7 +17,7 @@ namespace gd::metrics {
 
 // A simulated success test: a named, versioned preset whose every parameter
 // is here (and so in the run's config.resolved.yaml). Presets:
-//  - "dexgraspnet" (version 2; after DexGraspNet's Isaac validator, with a
+//  - "dexgraspnet" (version 3; after DexGraspNet's Isaac validator, with a
 //    motion bound): the fingers are squeezed toward the object from the grasp
 //    pose, then each of six tests pulls the object with its weight along ±x,
 //    ±y, ±z of the object frame; a test passes when hand and object still
@@ -46,7 +46,7 @@ namespace gd::metrics {
 // lift_time) before the pulls.
 struct SuccessProtocol {
   std::string name = "dexgraspnet";
-  int version = 2;
+  int version = 3;
 
   // Physics. The object's mass is object_mass_kg when > 0, else density × volume.
   double timestep = 0.002;              // s
@@ -127,11 +127,14 @@ struct SuccessProtocol {
   // (MuJoCo's deepest hand–object or hand–hand contact at the pre-grasp:
   // DexGraspBench's check).
   std::string start_check = "grasp";
-  // End a direction once its outcome is decided: on the 1398 sample grasps,
-  // 99.3 % of verdicts as at full length, 1.5x fewer steps (docs/protocols.md).
+  // End the closing once the pose rule has failed (the object already moved
+  // past the bound: no test can pass), and each direction once its outcome is
+  // decided. On the DexGraspNet sample's 1,398 trials: the full-length
+  // verdict on all but one (scripts/protocol_speed.sh, docs/protocols.md).
   bool stop_when_decided = true;
-  double settled_speed = 0.002;          // m/s; with stop_when_decided: a held object this slow for
-  double settled_time = 0.2;             // s counts as held
+  double settled_speed = 0.002;  // m/s; with stop_when_decided: a held object this slow for
+  // s counts as held (0.2 up to version 2: the same verdicts on the sample, 14 % more steps)
+  double settled_time = 0.1;
   double part_contact_distance = 0.003;  // m: a hand geom this near a piece touches it (PIA)
   double timeout = 120;  // s of wall time for one grasp; past it the trial is an error
 

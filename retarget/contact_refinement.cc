@@ -68,6 +68,14 @@ struct Refinement {
     return value;
   }
 
+  // Deviation from the retargeted wrist: its move at the targets' centre and its turn.
+  double WristDeviation(const Eigen::Isometry3d& X) const {
+    const Eigen::Isometry3d D = X * X_OR_retargeted.inverse();
+    const double turn = Eigen::AngleAxisd(D.linear()).angle();
+    const Vector3d move = D * centre - centre;
+    return options->wrist_deviation * (move.squaredNorm() + 0.05 * 0.05 * turn * turn);
+  }
+
   double WristObjective(const double* z, Eigen::Isometry3d* X_out = nullptr) {
     ++evaluations;
     const Eigen::Isometry3d X = WristCorrection(z, centre) * X_OR;
@@ -78,11 +86,14 @@ struct Refinement {
           (X * tips_R[i] - (*targets)[i].p_O).squaredNorm() / static_cast<double>(tips_R.size());
     double deepest = 0;
     value += options->penetration_weight * penetration->SumSquares(X, q_current, &deepest);
-    // Deviation from the retargeted wrist: its move at the targets' centre and its turn.
-    const Eigen::Isometry3d D = X * X_OR_retargeted.inverse();
-    const double turn = Eigen::AngleAxisd(D.linear()).angle();
-    const Vector3d move = D * centre - centre;
-    value += options->wrist_deviation * (move.squaredNorm() + 0.05 * 0.05 * turn * turn);
+    return value + WristDeviation(X);
+  }
+
+  // Both steps' terms at once, at the joints x and the wrist X_OR; not counted.
+  double Total(const std::vector<double>& x) {
+    const int counted = evaluations;
+    const double value = JointObjective(x.data(), nullptr) + WristDeviation(X_OR);
+    evaluations = counted;
     return value;
   }
 
@@ -118,6 +129,7 @@ ContactRefinementResult RefineContacts(const ContactRefinementOptions& options,
   };
   result.distance_before = distances(q, X_OR);
   result.penetration_before = r.Deepest(q, X_OR);
+  if (!targets.empty()) result.objective_before = r.Total(r.x_retargeted);
   if (targets.empty()) {
     result.distance_after = result.distance_before;
     result.penetration_after = result.penetration_before;
@@ -176,6 +188,7 @@ ContactRefinementResult RefineContacts(const ContactRefinementOptions& options,
   result.X_OR = r.X_OR;
   result.distance_after = distances(result.q, result.X_OR);
   result.penetration_after = r.Deepest(result.q, result.X_OR);
+  result.objective_after = r.Total(x);
   result.evaluations = r.evaluations;
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

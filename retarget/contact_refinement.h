@@ -51,6 +51,8 @@ struct ContactRefinementResult {
   std::vector<double> q;
   std::vector<double> distance_before, distance_after;   // per target, m
   double penetration_before = 0, penetration_after = 0;  // deepest contact, m
+  // The whole objective (targets, both deviations, penetration), to compare solvers by.
+  double objective_before = 0, objective_after = 0;
   int evaluations = 0;
   double seconds = 0;
 };

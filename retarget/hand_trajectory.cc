@@ -291,6 +291,8 @@ HandFrameCorrection OptimiseHandFrame(const HandTrajectoryOptions& options,
       // BOBYQA's round-off stop leaves x at its best point, which is kept.
     }
   }
+  result.objective_after = problem.Objective(x.data());
+  --problem.evaluations;  // a report, not part of the search
   result.scale = std::exp(x[0]);
   result.T = FromParameters(x.data());
   result.icp_rms_after = problem.IcpRms(result.scale, result.T);

@@ -37,6 +37,7 @@ struct HandFrameCorrection {
   int num_points = 0, num_depth_pixels = 0;
   double icp_rms_before = 0, icp_rms_after = 0;      // m, point-to-skin distances
   double depth_rms_before = 0, depth_rms_after = 0;  // m, on covered hand pixels
+  double objective_after = 0;                        // the last round's, at its correspondences
   int evaluations = 0;
   double seconds = 0;
 

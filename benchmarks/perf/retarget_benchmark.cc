@@ -95,13 +95,13 @@ void BM_HandTrajectoryFrame(benchmark::State& state) {
     mask.in[i] = image.label[i] == gd::benchmarks::synthetic::kSyntheticHandLabel;
   HandKeypoints k;
   for (int i = 0; i < 21; ++i) k[i] = demo.bundle.frames[t].keypoints_C[i];
-  double scale_error = 0;
-  for (auto _ : state) {
-    const gd::retarget::HandFrameCorrection c =
-        gd::retarget::OptimiseHandFrame({}, demo.bundle.camera, k, depth, mask);
-    scale_error = std::abs(c.scale * demo.truth.hand_scale[t] - 1);
-  }
-  state.counters["relative_scale_error"] = scale_error;
+  gd::retarget::HandFrameCorrection c;
+  for (auto _ : state) c = gd::retarget::OptimiseHandFrame({}, demo.bundle.camera, k, depth, mask);
+  state.counters["relative_scale_error"] = std::abs(c.scale * demo.truth.hand_scale[t] - 1);
+  state.counters["icp_rms_after_mm"] = 1e3 * c.icp_rms_after;
+  state.counters["depth_rms_after_mm"] = 1e3 * c.depth_rms_after;
+  state.counters["objective_after"] = c.objective_after;
+  state.counters["evaluations"] = c.evaluations;
 }
 BENCHMARK(BM_HandTrajectoryFrame)->Unit(benchmark::kMillisecond);
 
@@ -139,14 +139,16 @@ void BM_ContactRefinement(benchmark::State& state) {
   for (int d = 0; d < 4; ++d)
     targets.push_back({kinematics.Fingertip(mapping.fingertip[d]),
                        object.ClosestOnPart(k[4 * d + 4], input.part)});
+  gd::retarget::ContactRefinementResult r;
+  for (auto _ : state)
+    r = gd::retarget::RefineContacts({}, kinematics, penetration, plan.grasp.X_WR, plan.grasp.q,
+                                     targets);
   double after = 0;
-  for (auto _ : state) {
-    const gd::retarget::ContactRefinementResult r = gd::retarget::RefineContacts(
-        {}, kinematics, penetration, plan.grasp.X_WR, plan.grasp.q, targets);
-    after = 0;
-    for (double d : r.distance_after) after += d / r.distance_after.size();
-  }
+  for (double d : r.distance_after) after += d / r.distance_after.size();
   state.counters["mean_distance_after_mm"] = 1e3 * after;
+  state.counters["penetration_after_mm"] = 1e3 * r.penetration_after;
+  state.counters["objective_after"] = r.objective_after;
+  state.counters["evaluations"] = r.evaluations;
   state.counters["targets"] = static_cast<double>(targets.size());
 }
 BENCHMARK(BM_ContactRefinement)->Unit(benchmark::kMillisecond);

@@ -793,7 +793,7 @@ int main(int argc, char** argv) {
 
   CLI::App* compare = app.add_subcommand(
       "compare",
-      "Compare two runs of a suite trial by trial; exit 1 when B's success is significantly lower");
+      "Compare two runs of a suite trial by trial; exit 3 when B's success is significantly lower");
   std::string compare_a, compare_b;
   double compare_alpha = 0.05;
   compare->add_option("DIR_A", compare_a, "The baseline run")

@@ -1,5 +1,6 @@
 #include "metrics/object_distance.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <numeric>
@@ -50,6 +51,53 @@ TEST(ObjectDistanceTest, GeomDistancesMatchGeometry) {
   EXPECT_NEAR(distance.GeomSignedDistance(m.get(), d.get(), 1, X_OW), -0.3, 2e-3);
   // A small box wholly inside touches no triangle, yet its surface lies 0.45 deep.
   EXPECT_NEAR(distance.GeomSignedDistance(m.get(), d.get(), 2, X_OW), -0.45, 1e-9);
+}
+
+TEST(ObjectDistanceTest, TheCullingBoundNeverHidesAGeomNearerThanAsked) {
+  gd::assets::InstallMujocoHandlers();
+  // Capsules and boxes in many poses around an L of two boxes: wherever the
+  // exact distance is within `beyond`, the culled query gives it exactly;
+  // past it, the culled answer is a lower bound, still past `beyond`.
+  std::string geoms;
+  for (int i = 0; i < 60; ++i) {
+    const double x = -0.4 + 0.03 * i, y = 0.5 + 0.2 * std::sin(i),
+                 z = 1.0 + 0.3 * std::cos(0.7 * i);
+    geoms +=
+        i % 2
+            ? fmt::format(R"(<geom type="capsule" size="0.05 0.1" pos="{} {} {}" euler="{} 0 0"/>)",
+                          x, y, z, 0.3 * i)
+            : fmt::format(
+                  R"(<geom type="box" size="0.04 0.06 0.02" pos="{} {} {}" euler="0 {} 0"/>)", x, y,
+                  z, 0.2 * i);
+  }
+  gd::assets::ModelPtr m = gd::assets::CompileMjcf(
+      "<mujoco><worldbody>" + geoms + "</worldbody></mujoco>", {}, "inline");
+  gd::assets::DataPtr d(mj_makeData(m.get()));
+  mj_kinematics(m.get(), d.get());
+  const gd::metrics::ObjectDistance distance(
+      {BoxMesh({0, 0, 0}, {1, 1, 1}), BoxMesh({0, 0, 1}, {0.3, 1, 1.4})});
+  const Eigen::Isometry3d X_OW = Eigen::Isometry3d::Identity();
+  int near = 0, culled = 0;
+  for (double beyond : {0.0, 0.02, 0.1}) {
+    for (int g = 0; g < m->ngeom; ++g) {
+      const double exact = distance.GeomSignedDistance(m.get(), d.get(), g, X_OW);
+      const double fast = distance.GeomSignedDistance(m.get(), d.get(), g, X_OW, beyond);
+      const auto gap = distance.GeomGap(m.get(), d.get(), g, X_OW, beyond);
+      if (exact <= beyond) {
+        ++near;
+        EXPECT_EQ(fast, exact) << g;
+        EXPECT_EQ(gap.distance, distance.GeomGap(m.get(), d.get(), g, X_OW).distance) << g;
+      } else {
+        EXPECT_GT(fast, beyond) << g;
+        EXPECT_LE(fast, exact + 1e-12) << g;
+        EXPECT_GT(gap.distance, beyond) << g;
+        culled += fast != exact;
+      }
+    }
+  }
+  // The poses reach both sides of each bound.
+  EXPECT_GT(near, 10);
+  EXPECT_GT(culled, 10);
 }
 
 // Whether face f of `mesh` lies in the plane coordinate[axis] = value and

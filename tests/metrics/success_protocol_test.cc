@@ -203,13 +203,30 @@ TEST(SuccessProtocolTest, AnObjectLeftOnTheTableMovesAwayFromTheLiftingHand) {
   gd::assets::DataPtr d(mj_makeData(scene->model.get()));
   gd::assets::HandState far = s.Far();
   far.X_WR.translation().z() = 0.3;  // clear of the table too
-  const auto result = gd::metrics::EvaluateSuccess(s.protocol, *scene, s.hand, {far, std::nullopt},
-                                                   *s.distance, d.get());
-  EXPECT_EQ(result.verdict, GraspVerdict::kFailed) << result.reason;
-  EXPECT_EQ(result.support_penetration, 0);
+  auto evaluate = [&](bool stop_when_decided) {
+    s.protocol.stop_when_decided = stop_when_decided;
+    return gd::metrics::EvaluateSuccess(s.protocol, *scene, s.hand, {far, std::nullopt},
+                                        *s.distance, d.get());
+  };
+  const auto full = evaluate(false);
+  EXPECT_EQ(full.verdict, GraspVerdict::kFailed) << full.reason;
+  EXPECT_EQ(full.support_penetration, 0);
   // The hand lifted lift_height without it: it stayed on the table, under its weight.
-  EXPECT_NEAR(result.squeeze_translation, s.protocol.lift_height, 0.002);
+  EXPECT_NEAR(full.squeeze_translation, s.protocol.lift_height, 0.002);
   EXPECT_NEAR(d->xpos[3 * scene->layout.object_body + 2], 0, 0.002);
+
+  // Stopping once decided ends the lift as the object passes the bound
+  // (5 cm from the hand): the same verdict, fewer steps.
+  const auto early = evaluate(true);
+  EXPECT_EQ(early.verdict, GraspVerdict::kFailed);
+  EXPECT_EQ(early.outcome, "dropped");
+  EXPECT_EQ(early.reason.rfind("closing the hand: the object moved up to 50.", 0), 0)
+      << early.reason;
+  EXPECT_TRUE(early.directions.empty());
+  EXPECT_GT(early.squeeze_max_translation, s.protocol.max_translation);
+  EXPECT_LT(early.squeeze_max_translation, s.protocol.max_translation + 0.001);
+  // Past 5 cm halfway up the 10 cm lift: about half the lift not simulated.
+  EXPECT_LT(early.steps, 0.6 * full.steps) << early.steps << " of " << full.steps;
 }
 
 TEST(SuccessProtocolTest, AHandThatStartsInTheTableFailsUpFront) {
