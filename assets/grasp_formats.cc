@@ -7,10 +7,10 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "assets/dexgraspnet.h"
 #include "assets/error.h"
+#include "assets/io.h"
 #include "assets/npy.h"
 #include "assets/npz.h"
 #include "assets/object_set.h"
@@ -23,17 +23,9 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
-std::string ReadBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot be read", path.string()));
-  std::ostringstream bytes;
-  bytes << in.rdbuf();
-  return bytes.str();
-}
-
 Json ReadJson(const fs::path& path) {
   try {
-    return Json::parse(ReadBytes(path));
+    return Json::parse(ReadFileBytes(path));
   } catch (const Json::exception& e) {
     throw InputError(fmt::format("{}: expected JSON: {}", path.string(), e.what()));
   }
@@ -167,7 +159,7 @@ GraspFormatResult ReadDexGys(const fs::path& path, const GraspFormatOptions& opt
 GraspFormatResult ReadDexDiffuser(const fs::path& path, const GraspFormatOptions& options) {
   static const int kJointOrder[16] = {8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15};
   static const double kScales[5] = {0.06, 0.08, 0.1, 0.12, 0.15};
-  const PyValue root = Unpickle(ReadBytes(path), path.string());
+  const PyValue root = Unpickle(ReadFileBytes(path), path.string());
   const std::string where = path.string();
   if (root.kind() != PyValue::Kind::kDict)
     throw InputError(
@@ -372,7 +364,7 @@ GraspFormatResult ReadGcnGrasp(const fs::path& path, const GraspFormatOptions& o
       split_ids[{label.object, label.task}].push_back(label.grasp_id);
     }
   }
-  const PyValue root = Unpickle(ReadBytes(path), path.string());
+  const PyValue root = Unpickle(ReadFileBytes(path), path.string());
   if (root.kind() != PyValue::Kind::kDict || !root.Find("probs") ||
       root.At("probs").kind() != PyValue::Kind::kDict)
     throw InputError(fmt::format(
