@@ -44,6 +44,8 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(SQLite3 REQUIRED)
+# HDF5::HDF5 (CMake's FindHDF5, via h5cc): robomimic-style datasets (results/robomimic.h).
+find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(TBB 2021 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)

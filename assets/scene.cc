@@ -184,7 +184,26 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
   XMLElement* asset = FindOrAdd(doc, mujoco, "asset");
   XMLElement* body = Child(doc, worldbody, "body");
   body->SetAttribute("name", "gd_object");
-  if (options.object_free) Child(doc, body, "freejoint")->SetAttribute("name", "gd_object_root");
+  if (options.object_slide) {
+    const SceneOptions::ObjectSlide& slide = *options.object_slide;
+    XMLElement* joint = Child(doc, body, "joint");
+    joint->SetAttribute("name", "gd_object_root");
+    joint->SetAttribute("type", "slide");
+    joint->SetAttribute("axis", fmt::format("{} {} {}", F(slide.axis_W.x()), F(slide.axis_W.y()),
+                                            F(slide.axis_W.z()))
+                                    .c_str());
+    joint->SetAttribute("limited", "true");
+    joint->SetAttribute("range", fmt::format("0 {}", F(slide.range)).c_str());
+    joint->SetAttribute("frictionloss", F(slide.frictionloss).c_str());
+    // Dry friction as a stiff constraint: MuJoCo's default (0.02 s) lets a
+    // pull below the friction creep the object along by centimetres a second.
+    joint->SetAttribute("solreffriction", "0.004 1");
+    joint->SetAttribute("solimpfriction", "0.99 0.999 0.001");
+    joint->SetAttribute("damping", 0);
+    joint->SetAttribute("armature", 0);
+  } else if (options.object_free) {
+    Child(doc, body, "freejoint")->SetAttribute("name", "gd_object_root");
+  }
   if (object.inertia) {
     const MassProperties& mp = *object.inertia;
     XMLElement* inertial = Child(doc, body, "inertial");
@@ -197,17 +216,17 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
                     F(mp.I_C(0, 1)), F(mp.I_C(0, 2)), F(mp.I_C(1, 2)))
             .c_str());
   }
-  for (size_t i = 0; i < object.pieces.size(); ++i) {
-    const std::string mesh_name = fmt::format("gd_object_piece_{}", i);
-    files[mesh_name + ".msh"] = EncodeMsh(object.pieces[i]);
+  // A convex piece as a mesh geom of `parent`, with the object's contact parameters.
+  auto add_piece = [&](XMLElement* parent, const std::string& name, const TriangleMesh& piece,
+                       const char* rgba) {
+    files[name + ".msh"] = EncodeMsh(piece);
     XMLElement* mesh = Child(doc, asset, "mesh");
-    mesh->SetAttribute("name", mesh_name.c_str());
-    mesh->SetAttribute("file", (mesh_name + ".msh").c_str());
-    XMLElement* geom = Child(doc, body, "geom");
-    geom->SetAttribute("name", mesh_name.c_str());
+    mesh->SetAttribute("name", name.c_str());
+    mesh->SetAttribute("file", (name + ".msh").c_str());
+    XMLElement* geom = Child(doc, parent, "geom");
+    geom->SetAttribute("name", name.c_str());
     geom->SetAttribute("type", "mesh");
-    geom->SetAttribute("mesh", mesh_name.c_str());
-    geom->SetAttribute("density", F(density).c_str());
+    geom->SetAttribute("mesh", name.c_str());
     geom->SetAttribute("contype", 1);
     geom->SetAttribute("conaffinity", 1);
     geom->SetAttribute("condim", 4);
@@ -221,8 +240,15 @@ std::string ComposeSceneMjcf(const HandModel& hand, const SceneObject& object,
     geom->SetAttribute("margin", 0);
     geom->SetAttribute("gap", 0);
     geom->SetAttribute("group", 0);
-    geom->SetAttribute("rgba", "0.8 0.6 0.4 1");
+    geom->SetAttribute("rgba", rgba);
+    return geom;
+  };
+  for (size_t i = 0; i < object.pieces.size(); ++i) {
+    add_piece(body, fmt::format("gd_object_piece_{}", i), object.pieces[i], "0.8 0.6 0.4 1")
+        ->SetAttribute("density", F(density).c_str());
   }
+  for (size_t i = 0; i < options.fixtures.size(); ++i)
+    add_piece(worldbody, fmt::format("gd_fixture_{}", i), options.fixtures[i], "0.45 0.55 0.7 1");
 
   if (options.support_z) {
     XMLElement* plane = Child(doc, worldbody, "geom");
@@ -280,11 +306,14 @@ std::shared_ptr<const CompiledScene> CompileScene(const HandModel& hand, const S
         "file's <compiler inertiafromgeom> overrides it?)",
         hand.name, object.name));
   }
-  if (options.object_free) {
+  if (options.object_free || options.object_slide) {
     const int j = JointId(m, "gd_object_root");
     L.object_qpos = m->jnt_qposadr[j];
     L.object_dof = m->jnt_dofadr[j];
+    L.object_slides = options.object_slide.has_value();
   }
+  for (size_t i = 0; i < options.fixtures.size(); ++i)
+    L.fixture_geoms.push_back(mj_name2id(m, mjOBJ_GEOM, fmt::format("gd_fixture_{}", i).c_str()));
   for (int g = 0; g < m->ngeom; ++g) {
     int b = m->geom_bodyid[g];
     if (b == L.object_body) {
@@ -319,7 +348,9 @@ void SetHandState(const CompiledScene& scene, const HandState& state, mjData* d)
     d->qpos[L.hand_joint_qpos[i]] = state.q[i];
     if (L.hand_actuator[i] >= 0) d->ctrl[L.hand_actuator[i]] = state.q[i];
   }
-  if (L.object_qpos >= 0) {
+  if (L.object_slides) {
+    d->qpos[L.object_qpos] = 0;
+  } else if (L.object_qpos >= 0) {
     const double identity[7] = {0, 0, 0, 1, 0, 0, 0};
     std::copy(identity, identity + 7, d->qpos + L.object_qpos);
   }

@@ -66,6 +66,19 @@ struct SceneOptions {
   HandControl control;
   HandContact hand_contact;
   bool object_free = true;  // a free joint on the object; fixed in the world otherwise
+  // A slide instead of the free joint (a tissue in its box's slot): along the
+  // unit axis_W through the object's rest pose, from 0 to range m, with dry
+  // friction (MuJoCo's frictionloss, N) resisting the motion.
+  struct ObjectSlide {
+    Eigen::Vector3d axis_W = Eigen::Vector3d::UnitZ();
+    double range = 0.3;
+    double frictionloss = 0;
+  };
+  std::optional<ObjectSlide> object_slide;
+  // Static convex pieces in the world frame (a vase, a pot, a tissue box),
+  // colliding with the object and the hand, with the object's contact
+  // parameters, as the support does.
+  std::vector<TriangleMesh> fixtures;
   // A support surface: the plane z = support_z of the world (a table under
   // the object), with the object's friction, colliding with the object and
   // the hand; none when unset.
@@ -89,10 +102,12 @@ struct SceneLayout {
   int object_body = -1;
   int object_qpos = -1;  // -1 when the object is fixed
   int object_dof = -1;
+  bool object_slides = false;  // object_qpos is a slide's one number, not a free joint's 7
   std::vector<int> object_geoms;
   std::vector<int> hand_geoms;      // colliding hand geoms
   std::vector<int> fingertip_body;  // per HandModel::fingertips
   int support_geom = -1;            // the support plane, or -1
+  std::vector<int> fixture_geoms;   // SceneOptions::fixtures, in order
 };
 
 // A compiled (hand, object, options) model, shared read-only between threads.

@@ -61,6 +61,10 @@ SceneEntry TrialEnv::Scene(const BenchmarkObject& object, double scale) {
     const assets::HandModel& h = hand();
     assets::SceneOptions options = metrics::SceneOptionsFor(protocol(), h.control);
     if (object.support_z) options.support_z = scale * *object.support_z;
+    options.fixtures = object.fixtures;
+    for (assets::TriangleMesh& piece : options.fixtures) piece.vertices *= scale;
+    options.object_slide = object.slide;
+    if (options.object_slide) options.object_slide->range *= scale;
     return SceneEntry{assets::CompileScene(h, scene_object, options),
                       std::make_shared<const metrics::ObjectDistance>(scene_object.pieces)};
   });

@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -55,6 +56,10 @@ struct BenchmarkObject {
   // scale), in the simulation and visible to methods; nullopt where the
   // object floats (DexGraspNet's validator has no table).
   std::optional<double> support_z;
+  // A manipulation scene's static pieces (a vase, a pot), in W at unit
+  // scale, and the object's slide where it is not free (a tissue in its box).
+  std::vector<assets::TriangleMesh> fixtures;
+  std::optional<assets::SceneOptions::ObjectSlide> slide;
   std::string input_hash;  // of the files read (config.resolved.yaml)
   // What the simulation is not faithful to (a hull filling a concavity), in
   // words; printed once per run and kept in each trial's details.
@@ -73,6 +78,12 @@ struct SceneEntry {
   std::shared_ptr<const metrics::ObjectDistance> distance;  // null for the hand alone
 };
 
+// Who watches a trial's simulation step by step (`gdbench export` records
+// observations and actions): called after every mj_step of the protocol.
+struct TrialObserver {
+  std::function<void(const assets::CompiledScene& scene, const mjData& d)> on_step;
+};
+
 // Scratch mjData per compiled scene, owned by one worker thread.
 using DataPool = std::map<const assets::CompiledScene*, assets::DataPtr>;
 
@@ -82,12 +93,13 @@ using DataPool = std::map<const assets::CompiledScene*, assets::DataPtr>;
 class TrialEnv {
  public:
   TrialEnv(const Suite& suite, const TrialSpec& trial, RunCache& cache, DataPool& pool,
-           std::filesystem::path render_out)
+           std::filesystem::path render_out, const TrialObserver* observer = nullptr)
       : suite_(suite),
         trial_(trial),
         cache_(cache),
         pool_(pool),
-        render_out_(std::move(render_out)) {}
+        render_out_(std::move(render_out)),
+        observer_(observer) {}
 
   const TrialSpec& trial() const { return trial_; }
   const metrics::SuccessProtocol& protocol() const;
@@ -101,6 +113,7 @@ class TrialEnv {
   // Where the run's renders go ("" in RunOneTrial: no renders).
   const std::filesystem::path& render_out() const { return render_out_; }
   bool rendering() const { return suite_.render.enabled && !render_out_.empty(); }
+  const TrialObserver* observer() const { return observer_; }
 
  private:
   const Suite& suite_;
@@ -108,6 +121,7 @@ class TrialEnv {
   RunCache& cache_;
   DataPool& pool_;
   std::filesystem::path render_out_;
+  const TrialObserver* observer_;
 };
 
 // A 64-bit content hash of a file (StableHash of its bytes), for input provenance.

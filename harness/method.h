@@ -62,6 +62,12 @@ struct MethodNeeds {
 struct DemoModel {
   benchmarks::MiniObject object;
   Eigen::Vector3d p_WM = Eigen::Vector3d::Zero();
+  // A manipulation task's motion of the object after the grasp
+  // (ManipulationTask::motion_W); empty: the demonstrator's lift.
+  std::vector<Eigen::Vector3d> motion_W;
+  // What the demonstrated hand keeps out of: the scene's fixtures and a slab
+  // under its table, in W.
+  std::vector<assets::TriangleMesh> obstacles_W;
 };
 
 // A grasp the benchmark stores (a dataset's own, another method's output),
@@ -128,7 +134,8 @@ struct GraspPlan {
   // The plan's own squeeze (DexGraspBench's squeeze_qpos); nullopt: the
   // protocol's, which pushes the near-contact links into the object.
   std::optional<assets::HandState> squeeze;
-  // After the grasp (a manipulation's waypoints); no protocol runs them yet.
+  // After the grasp, a manipulation's waypoints in W (root pose and joints;
+  // empty joints: the grasp's), which the "postgrasp" protocol follows.
   std::vector<assets::HandState> postgrasp;
   // >= 0: the plan is this one of the benchmark's candidates (no matching needed).
   int candidate_id = -1;

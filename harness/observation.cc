@@ -172,11 +172,14 @@ Eigen::Isometry3d ObservationCamera_WC(const ViewPose& view,
 
 assets::Observation RenderObservation(const ObservationOptions& options,
                                       const std::vector<assets::TriangleMesh>& pieces_W,
-                                      std::optional<double> support_z, uint64_t seed) {
+                                      std::optional<double> support_z, uint64_t seed,
+                                      const std::vector<assets::TriangleMesh>& fixtures_W) {
   constexpr int kObjectLabel = 1, kTableLabel = 2;
   std::vector<render::RaycastSurface> surfaces;
   for (const assets::TriangleMesh& piece : pieces_W)
     surfaces.push_back({piece, {0.75, 0.7, 0.6}, kObjectLabel});
+  for (const assets::TriangleMesh& piece : fixtures_W)
+    surfaces.push_back({piece, {0.45, 0.55, 0.7}, kTableLabel});
   if (support_z) {
     assets::TriangleMesh table;
     const double z = *support_z, r = 2;

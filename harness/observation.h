@@ -65,12 +65,14 @@ void EmitObservationOptions(YAML::Emitter& out, const ObservationOptions& option
 Eigen::Isometry3d ObservationCamera_WC(const ViewPose& view,
                                        const std::vector<assets::TriangleMesh>& pieces_W);
 
-// The views of `pieces_W` on the table z = support_z (none: floating),
+// The views of `pieces_W` on the table z = support_z (none: floating), among
+// the static `fixtures_W` (a vase: seen, outside the object mask),
 // ray-cast, with noise drawn from `seed` (and the view's index); the object
 // mask from the labels.
 assets::Observation RenderObservation(const ObservationOptions& options,
                                       const std::vector<assets::TriangleMesh>& pieces_W,
-                                      std::optional<double> support_z, uint64_t seed);
+                                      std::optional<double> support_z, uint64_t seed,
+                                      const std::vector<assets::TriangleMesh>& fixtures_W = {});
 
 // `observation` written once as a capture folder under
 // <cache_dir>/observations/<hash of its contents>/, for providers that are

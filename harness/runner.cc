@@ -144,7 +144,10 @@ class RunContext {
         observation = assets::ReadObservationCapture(options.capture / object.code);
       } else {
         const uint64_t seed = std::stoull(StableHash(key), nullptr, 16) >> 8;
-        observation = RenderObservation(options, ScaledPieces(trial, object), support_z, seed);
+        std::vector<assets::TriangleMesh> fixtures = object.fixtures;
+        for (assets::TriangleMesh& piece : fixtures) piece.vertices *= trial.scale;
+        observation =
+            RenderObservation(options, ScaledPieces(trial, object), support_z, seed, fixtures);
       }
       if (options.segmenter)
         SegmentObservation(*options.segmenter, object.category, provider_cache_, observation);
@@ -179,7 +182,8 @@ MethodResult PlanTrial(const Method& method, const MethodInput& input, MethodSer
 // after it (an unreadable hand or object, scoring that cannot run) is an
 // error, which leaves its row incomplete.
 results::TrialRecord Evaluate(RunContext& run, const TrialSpec& trial, DataPool& pool,
-                              const fs::path& render_out = {}) {
+                              const fs::path& render_out = {},
+                              const TrialObserver* observer = nullptr) {
   const Clock::time_point start = Clock::now();
   const Suite& suite = run.suite();
   const BenchmarkSpec& benchmark = suite.benchmarks[trial.benchmark];
@@ -234,7 +238,7 @@ results::TrialRecord Evaluate(RunContext& run, const TrialSpec& trial, DataPool&
       details["grasp_W"] = {
           {"pose", {p_WR.x(), p_WR.y(), p_WR.z(), q_WR.w(), q_WR.x(), q_WR.y(), q_WR.z()}},
           {"joints", joints}};
-      TrialEnv env(suite, trial, run.cache(), pool, render_out);
+      TrialEnv env(suite, trial, run.cache(), pool, render_out, observer);
       kind.Score({&trial, &object, &plan}, env, record, details);
       record.details_json = details.dump();
     }
@@ -323,11 +327,12 @@ std::vector<TrialSpec> ExpandTrials(const Suite& suite) {
   return trials;
 }
 
-results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial) {
+results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial,
+                                 const TrialObserver* observer) {
   // Providers' runs are cached across processes by their request.
   RunContext run(suite, fs::temp_directory_path() / "gdbench-cache" / "providers");
   DataPool pool;
-  results::TrialRecord record = Evaluate(run, trial, pool);
+  results::TrialRecord record = Evaluate(run, trial, pool, {}, observer);
   record.config_hash = ConfigHash(suite);
   return record;
 }

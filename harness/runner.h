@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/benchmark.h"
 #include "harness/suite.h"
 #include "results/trial_record.h"
 
@@ -63,8 +64,10 @@ RunReport RunSuite(const Suite& suite, const RunOptions& options);
 // bit-identical on every run.
 Suite WithGeneratedInputs(const Suite& suite, const std::filesystem::path& inputs);
 
-// Runs one trial in isolation (for tests and tools); never throws for what a
-// trial can do wrong: that is its status.
-results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial);
+// Runs one trial in isolation (for tests and tools), `observer` (may be
+// null) watching its simulation; never throws for what a trial can do
+// wrong: that is its status.
+results::TrialRecord RunOneTrial(const Suite& suite, const TrialSpec& trial,
+                                 const TrialObserver* observer = nullptr);
 
 }  // namespace gd::harness

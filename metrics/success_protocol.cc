@@ -192,13 +192,18 @@ double DeepestContact(const mjData* d, const assets::SceneLayout& L) {
   return deepest;
 }
 
-// MuJoCo's deepest hand–support contact (m, >= 0) after mj_forward.
+// MuJoCo's deepest contact (m, >= 0) of the hand with the support or a
+// fixture (static geometry) after mj_forward.
 double DeepestSupportContact(const mjData* d, const assets::SceneLayout& L) {
+  auto is_static = [&L](int g) {
+    return g == L.support_geom ||
+           std::find(L.fixture_geoms.begin(), L.fixture_geoms.end(), g) != L.fixture_geoms.end();
+  };
   double deepest = 0;
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
-    if ((c.geom1 == L.support_geom && IsHandGeom(L, c.geom2)) ||
-        (c.geom2 == L.support_geom && IsHandGeom(L, c.geom1)))
+    if ((is_static(c.geom1) && IsHandGeom(L, c.geom2)) ||
+        (is_static(c.geom2) && IsHandGeom(L, c.geom1)))
       deepest = std::max(deepest, -c.dist);
   }
   return deepest;
@@ -273,7 +278,7 @@ double PartIdentification(const std::vector<int>& contacts_per_piece,
 }
 
 std::vector<std::string> SuccessProtocolNames() {
-  return {"dexgraspnet", "dexgraspnet-isaac", "dexgraspbench", "jaw-lift-shake"};
+  return {"dexgraspnet", "dexgraspnet-isaac", "dexgraspbench", "jaw-lift-shake", "postgrasp"};
 }
 
 SuccessProtocol SuccessProtocolPreset(const std::string& name) {
@@ -325,6 +330,13 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
     p.stop_when_decided = true;
     return p;
   }
+  if (name == "postgrasp") {
+    p.name = name;
+    p.version = 1;
+    p.friction = 1.0;  // everyday objects, as jaw-lift-shake
+    p.test_motion = "postgrasp";
+    return p;
+  }
   std::string known;
   for (const std::string& n : SuccessProtocolNames()) known += (known.empty() ? "" : ", ") + n;
   throw InputError(fmt::format("unknown success protocol '{}' (known: {})", name, known));
@@ -346,8 +358,8 @@ std::optional<std::pair<std::string, std::string>> ProtocolProblem(const Success
                       p.success_rule);
     begin = end + 1;
   }
-  if (!one_of(p.test_motion, {"pull", "lift-shake"}))
-    return expected("test_motion", "pull or lift-shake", p.test_motion);
+  if (!one_of(p.test_motion, {"pull", "lift-shake", "postgrasp"}))
+    return expected("test_motion", "pull, lift-shake or postgrasp", p.test_motion);
   if (!one_of(p.motion_frame, {"hand", "world"}))
     return expected("motion_frame", "hand or world", p.motion_frame);
   if (!one_of(p.start_check, {"grasp", "pregrasp"}))
@@ -451,7 +463,8 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
         std::max(result.penetration_max, -object_distance.GeomSignedDistance(m, d, g, X_OW, 0));
   }
   result.self_collision = SelfCollision(m, d, L);
-  if (L.support_geom >= 0) result.support_penetration = DeepestSupportContact(d, L);
+  if (L.support_geom >= 0 || !L.fixture_geoms.empty())
+    result.support_penetration = DeepestSupportContact(d, L);
   if (grasp.contacts_per_piece) {
     // Which pieces the hand touches at the grasp: hand geoms within
     // part_contact_distance of each piece (FCL on MuJoCo's own geometry).
@@ -468,10 +481,19 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   // mj_step the body poses (xpos) still describe the state before the step.
   // Both poses are of the same instant, so a lift does not read as motion in
   // the hand frame.
+  // A slide's object is at its rest pose moved along the axis (in W, as it rests at the identity).
+  const mjtNum* slide_axis =
+      L.object_slides ? m->jnt_axis + 3 * m->dof_jntid[L.object_dof] : nullptr;
   auto object_pose = [&]() {
     const mjtNum* o = d->qpos + L.object_qpos;
-    Eigen::Vector3d p(o[0], o[1], o[2]);
-    Eigen::Quaterniond q(o[3], o[4], o[5], o[6]);
+    Eigen::Vector3d p;
+    Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+    if (slide_axis != nullptr) {
+      p = o[0] * Eigen::Vector3d(slide_axis[0], slide_axis[1], slide_axis[2]);
+    } else {
+      p = Eigen::Vector3d(o[0], o[1], o[2]);
+      q = Eigen::Quaterniond(o[3], o[4], o[5], o[6]);
+    }
     if (!world_frame) {
       const mjtNum* h = d->qpos + L.hand_root_qpos;
       const Eigen::Quaterniond q_WH = Eigen::Quaterniond(h[3], h[4], h[5], h[6]).normalized();
@@ -518,13 +540,15 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
       result.start_penetration > protocol.max_start_penetration) {
     result.verdict = GraspVerdict::kFailed;
     result.outcome = "penetrating_start";
-    result.reason = fmt::format(
-        "the {} starts {:.1f} mm inside {} (limit {:.1f} mm)", protocol.start_check,
-        1e3 * result.start_penetration,
-        protocol.start_check == "grasp"
-            ? (result.support_penetration > result.penetration_max ? "the table" : "the object")
-            : "the object or itself",
-        1e3 * protocol.max_start_penetration);
+    result.reason =
+        fmt::format("the {} starts {:.1f} mm inside {} (limit {:.1f} mm)", protocol.start_check,
+                    1e3 * result.start_penetration,
+                    protocol.start_check == "grasp"
+                        ? (result.support_penetration > result.penetration_max
+                               ? (L.fixture_geoms.empty() ? "the table" : "the table or a fixture")
+                               : "the object")
+                        : "the object or itself",
+                    1e3 * protocol.max_start_penetration);
     return result;
   }
 
@@ -533,9 +557,13 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   const int squeeze_steps = static_cast<int>(std::lround(protocol.squeeze_time / dt));
   const int settle_steps = static_cast<int>(std::lround(protocol.settle_time / dt));
   const bool lift_shake = protocol.test_motion == "lift-shake";
-  if (!lift_shake && protocol.test_motion != "pull") {
-    throw InputError(
-        fmt::format("test_motion: expected pull or lift-shake, found '{}'", protocol.test_motion));
+  const bool postgrasp = protocol.test_motion == "postgrasp";
+  if (!lift_shake && !postgrasp && protocol.test_motion != "pull") {
+    throw InputError(fmt::format("test_motion: expected pull, lift-shake or postgrasp, found '{}'",
+                                 protocol.test_motion));
+  }
+  if (L.object_slides && !postgrasp) {
+    throw InputError("an object on a slide can only be tested with test_motion postgrasp");
   }
   if (!world_frame && protocol.motion_frame != "hand") {
     throw InputError(
@@ -543,8 +571,9 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   }
   const bool supported = L.support_geom >= 0;
   // On a support, pulls start once the hand has lifted the object clear.
-  const int lift_steps =
-      supported && !lift_shake ? static_cast<int>(std::lround(protocol.lift_time / dt)) : 0;
+  const int lift_steps = supported && !lift_shake && !postgrasp
+                             ? static_cast<int>(std::lround(protocol.lift_time / dt))
+                             : 0;
   const double shake_period = protocol.shake_cycles / protocol.shake_frequency;  // s per axis
   const int test_steps = static_cast<int>(
       std::lround((lift_shake ? protocol.lift_time + 2 * shake_period : protocol.test_time) / dt));
@@ -687,6 +716,85 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
         1e3 * squeeze.translation, squeeze.rotation * 180 / M_PI, world_frame ? "world" : "hand",
         1e3 * protocol.max_translation, protocol.max_rotation_deg,
         touching ? "" : " and lost contact");
+    result.sim_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+    return result;
+  }
+  if (postgrasp) {
+    // Each waypoint moves the wrist by its pose relative to the grasp and
+    // the joints by its joints' change from the grasp's, from where the
+    // squeeze left them.
+    PostgraspOutcome out;
+    out.waypoints = static_cast<int>(grasp.postgrasp.size());
+    const int waypoint_steps =
+        std::max(1, static_cast<int>(std::lround(protocol.waypoint_time / dt)));
+    const Eigen::Isometry3d X_RW_grasp = X_WR_grasp.inverse();
+    Eigen::Isometry3d X_WR_from = X_WR_squeeze;
+    std::vector<double> q_from = q_squeeze;
+    Extremes extremes = squeeze;
+    bool checked = false;
+    auto check = [&](double travel) {
+      const bool in_bound =
+          extremes.translation <= protocol.max_translation && extremes.rotation <= max_rotation;
+      const bool touching = HandObjectContacts(m, d, L) > 0;
+      out.grasp_held = touching && (!rule.pose || in_bound);
+      out.check_travel = travel;
+      out.grasp_reason = fmt::format(
+          "after {:.0f} mm of the post-grasp motion the object {} and had moved up to {:.1f} mm "
+          "and turned up to {:.1f}° relative to the {} (bound {:g} mm, {:g}°)",
+          1e3 * travel, touching ? "touched the hand" : "no longer touched the hand",
+          1e3 * extremes.translation, extremes.rotation * 180 / M_PI,
+          world_frame ? "world" : "hand", 1e3 * protocol.max_translation,
+          protocol.max_rotation_deg);
+      checked = true;
+    };
+    const double t_start = d->time;
+    for (const assets::HandState& waypoint : grasp.postgrasp) {
+      const Eigen::Isometry3d X_WR_to = waypoint.X_WR * X_RW_grasp * X_WR_squeeze;
+      std::vector<double> q_to = q_squeeze;
+      if (waypoint.q.size() == n_joints)
+        for (size_t j = 0; j < n_joints; ++j)
+          q_to[j] = Clamp(hand.joints[j], q_squeeze[j] + waypoint.q[j] - q_grasp[j]);
+      const double leg = (X_WR_to.translation() - X_WR_from.translation()).norm();
+      for (int i = 1; ok && i <= waypoint_steps; ++i) {
+        const double s = static_cast<double>(i) / waypoint_steps;
+        set_mocap(X_WR_from, X_WR_to, s);
+        set_targets(q_from, q_to, s);
+        ok = step();
+        if (!checked) extremes.Add(result.reference, object_pose());
+        if (!checked && out.path_length + s * leg >= protocol.grasp_check_distance)
+          check(out.path_length + s * leg);
+      }
+      if (!ok) break;
+      out.path_length += leg;
+      X_WR_from = X_WR_to;
+      q_from = q_to;
+    }
+    if (ok && !checked) check(out.path_length);  // a path shorter than the check distance
+    for (int i = 1; ok && i <= settle_steps; ++i) ok = step();
+    if (!ok) {
+      fail_simulation("following the post-grasp motion");
+      return result;
+    }
+    const mjtNum* o = d->qpos + L.object_qpos;
+    if (slide_axis != nullptr) {
+      out.X_WO_end.translation() =
+          o[0] * Eigen::Vector3d(slide_axis[0], slide_axis[1], slide_axis[2]);
+    } else {
+      out.X_WO_end.translation() = Eigen::Vector3d(o[0], o[1], o[2]);
+      out.X_WO_end.linear() =
+          Eigen::Quaterniond(o[3], o[4], o[5], o[6]).normalized().toRotationMatrix();
+    }
+    out.contact_at_end = HandObjectContacts(m, d, L) > 0;
+    out.fingers_at_end = FingersInContact(m, d, L);
+    out.duration = d->time - t_start;
+    result.verdict = out.grasp_held ? GraspVerdict::kHeld : GraspVerdict::kFailed;
+    result.outcome = out.grasp_held ? "held"
+                                    : (extremes.translation > protocol.max_translation ||
+                                               extremes.rotation > max_rotation
+                                           ? "moved"
+                                           : "dropped");
+    result.reason = out.grasp_reason;
+    result.postgrasp = std::move(out);
     result.sim_seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
     return result;
   }

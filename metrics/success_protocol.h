@@ -36,6 +36,13 @@ namespace gd::metrics {
 //    lifts the object 10 cm and shakes it ±2 cm along x, then along y, at 2 Hz;
 //    passes when the object still touches both pads at the end (it stays
 //    between them) and stayed within the motion bound.
+//  - "postgrasp" (version 1, for manipulation tasks): the fingers close and
+//    squeeze as in "dexgraspnet", under gravity on a support, then the hand
+//    follows the plan's post-grasp waypoints (GraspToTest::postgrasp). The
+//    grasp stage passes when, once the wrist has travelled
+//    grasp_check_distance along them, the object still touches the hand and
+//    stayed within the motion bound; the verdict is that stage. Where the
+//    object ends up (SuccessResult::postgrasp) is for the benchmark's goal.
 // The hand is held at its root by a weld to a mocap body; gravity is off and
 // the pull is an external force on the object, which is equivalent for a
 // fixed hand and needs no rotation of the scene. Object motion is measured in
@@ -89,14 +96,19 @@ struct SuccessProtocol {
   // ±z of the object frame for test_time with the hand still; "lift-shake":
   // one test pulling along −z (gravity) while the hand lifts and shakes, for
   // lift_time + 2 × shake_cycles / shake_frequency (test_time is unused).
+  // "postgrasp": the plan's post-grasp waypoints, each reached over
+  // waypoint_time, the grasp judged after grasp_check_distance of wrist
+  // travel, then settle_time of holding still before the object's end pose.
   std::string test_motion = "pull";
-  double pull_acceleration = 9.8;  // m/s²: the pull is object mass × this
-  double test_time = 100.0 / 60;   // s per direction (DexGraspNet: 100 steps of 1/60 s)
-  double lift_height = 0.1;        // m, along the world +z, eased in and out over lift_time
-  double lift_time = 1.0;          // s
-  double shake_amplitude = 0.02;   // m, a sine along world x, then along world y
-  double shake_frequency = 2;      // Hz
-  int shake_cycles = 2;            // per axis
+  double waypoint_time = 0.1;          // s per post-grasp waypoint
+  double grasp_check_distance = 0.02;  // m of wrist travel
+  double pull_acceleration = 9.8;      // m/s²: the pull is object mass × this
+  double test_time = 100.0 / 60;       // s per direction (DexGraspNet: 100 steps of 1/60 s)
+  double lift_height = 0.1;            // m, along the world +z, eased in and out over lift_time
+  double lift_time = 1.0;              // s
+  double shake_amplitude = 0.02;       // m, a sine along world x, then along world y
+  double shake_frequency = 2;          // Hz
+  int shake_cycles = 2;                // per axis
   // Terms joined by '+', all of which must hold for each test:
   // "contact": hand and object touch at its end (DexGraspNet's rule, which
   // also passes an object caught loosely between the fingers); "pose": the
@@ -172,6 +184,8 @@ struct SuccessProtocol {
     f("squeeze_time", squeeze_time);
     f("settle_time", settle_time);
     f("test_motion", test_motion);
+    f("waypoint_time", waypoint_time);
+    f("grasp_check_distance", grasp_check_distance);
     f("pull_acceleration", pull_acceleration);
     f("test_time", test_time);
     f("lift_height", lift_height);
@@ -219,6 +233,10 @@ struct GraspToTest {
   // The grasp's own squeeze (root and joints, DexGraspBench's squeeze_qpos);
   // default: the protocol's, pushing the near-contact links into the object.
   std::optional<assets::HandState> squeeze;
+  // The plan's waypoints after the grasp (test_motion "postgrasp"), in W:
+  // each moves the wrist by its pose relative to `grasp` and the joints by
+  // its joints' difference from the grasp's (none when its q is empty).
+  std::vector<assets::HandState> postgrasp;
   bool contacts_per_piece = false;  // measure SuccessResult::contacts_per_piece (for PIA)
   // Called after every mj_step (a trial's video records states here).
   std::function<void(const mjData&)> on_step = nullptr;
@@ -249,12 +267,26 @@ struct DirectionOutcome {
 
 enum class GraspVerdict { kHeld, kFailed, kError };
 
+// Where a post-grasp motion left the object (test_motion "postgrasp").
+struct PostgraspOutcome {
+  bool grasp_held = false;  // the grasp stage: touching and in bound at the check
+  std::string grasp_reason;
+  double check_travel = 0;  // m of wrist travel when the grasp was judged
+  double path_length = 0;   // m of wrist travel over all the waypoints
+  int waypoints = 0;
+  Eigen::Isometry3d X_WO_end = Eigen::Isometry3d::Identity();  // the object at the end, in W
+  bool contact_at_end = false;
+  int fingers_at_end = 0;
+  double duration = 0;  // simulated s of the post-grasp motion and the hold after it
+};
+
 struct SuccessResult {
   GraspVerdict verdict = GraspVerdict::kError;
   std::string outcome;  // held | slipped | dropped | penetrating_start | diverged | buffer_full |
                         // timeout | invalid_input
   std::string reason;
-  std::vector<DirectionOutcome> directions;  // in test order; fewer when a failure ended the test
+  std::vector<DirectionOutcome> directions;   // in test order; fewer when a failure ended the test
+  std::optional<PostgraspOutcome> postgrasp;  // test_motion "postgrasp" past the closing
   // The object in the motion frame at the grasp as given (object at rest,
   // hand at GraspToTest::grasp): the reference of every motion.
   PoseVector reference{};
@@ -264,8 +296,9 @@ struct SuccessResult {
   double squeeze_max_translation = 0, squeeze_max_rotation = 0;
   // Diagnostics at the grasp pose.
   double penetration_max = 0;  // m, deepest hand–object penetration (FCL, against the triangles)
-  double support_penetration = 0;  // m, the hand's deepest point below the support (MuJoCo)
-  double start_penetration = 0;    // m, what SuccessProtocol::start_check judged
+  double support_penetration =
+      0;                         // m, the hand's deepest point in the support or a fixture (MuJoCo)
+  double start_penetration = 0;  // m, what SuccessProtocol::start_check judged
   bool self_collision = false;
   int n_contacts = 0;  // MuJoCo hand–object contacts
   std::map<std::string, int> contacts_per_link;

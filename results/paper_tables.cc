@@ -61,6 +61,8 @@ Headers HeadersOf(PaperLayout layout) {
       return {"Method", "Variant"};
     case PaperLayout::kGenerators:
       return {"Method", "Demonstrations"};
+    case PaperLayout::kManipulation:  // ManipulationTable's own
+      break;
   }
   return {};
 }
@@ -79,6 +81,8 @@ std::vector<Placement> Place(const TrialRecord& r, const PaperTableOptions& opti
     case PaperLayout::kGenerators:
       return {{r.method + (r.variant.empty() || r.variant == "full" ? "" : ", " + r.variant),
                r.demos.empty() ? "(none)" : r.demos, r.hand}};
+    case PaperLayout::kManipulation:
+      break;
   }
   return {};
 }
@@ -382,19 +386,101 @@ std::vector<FigureBar> WritePaperFigure(const std::vector<TrialRecord>& records,
   return bars;
 }
 
+namespace {
+
+// Table IV: a row per (hand, demonstrations, task) and an "all tasks" row
+// after each (hand, demonstrations); the stages as counts of the row's
+// trials that passed them, every trial counted (a trial whose method gave no
+// plan passed none, an error none either).
+std::string ManipulationTable(const std::vector<TrialRecord>& records,
+                              const PaperTableOptions& options) {
+  struct Counts {
+    int trials = 0, errors = 0, generation = 0, grasp = 0, manipulation = 0;
+    void Add(const TrialRecord& r) {
+      auto passed = [&r](const char* stage) {
+        const auto it = r.metrics.find(stage);
+        return it != r.metrics.end() && it->second == 1;
+      };
+      ++trials;
+      errors += r.status == TrialStatus::kError;
+      generation += passed("stage_generation");
+      grasp += passed("stage_grasp");
+      manipulation += passed("stage_manipulation");
+    }
+  };
+  std::map<std::tuple<std::string, std::string, std::string>, std::map<std::string, Counts>> rows;
+  for (const TrialRecord& r : records) {
+    if (r.benchmark != "manipulation" && r.split != "manipulation") continue;
+    const std::string method =
+        r.method + (r.variant.empty() || r.variant == "full" ? "" : ", " + r.variant);
+    rows[{r.hand, method, r.demos.empty() ? "(none)" : r.demos}][r.task].Add(r);
+  }
+  if (rows.empty())
+    throw ResultsError("layout manipulation: the run has no trial of a manipulation benchmark");
+  const bool tex = options.format == TableFormat::kLatex;
+  auto esc = [tex](const std::string& text) {
+    return tex ? EscapeLatex(text) : EscapeMarkdown(text);
+  };
+  std::string out;
+  const std::vector<std::string> header = {"Hand",  "Method",       "Demonstrations",
+                                           "Task",  "Trials",       "Generation",
+                                           "Grasp", "Manipulation", "Success (%)"};
+  if (tex) {
+    out += "\\begin{tabular}{llll" + std::string(5, 'r') + "}\n\\toprule\n";
+    for (size_t i = 0; i < header.size(); ++i) out += (i ? " & " : "") + header[i];
+    out += " \\\\\n\\midrule\n";
+  } else {
+    out += "| " + fmt::format("{}", fmt::join(header, " | ")) + " |\n";
+    out += "| :--- | :--- | :--- | :--- | ---: | ---: | ---: | ---: | ---: |\n";
+  }
+  auto line = [&](const std::vector<std::string>& cells) {
+    std::vector<std::string> escaped;
+    for (const std::string& c : cells) escaped.push_back(esc(c));
+    out += tex ? fmt::format("{} \\\\\n", fmt::join(escaped, " & "))
+               : fmt::format("| {} |\n", fmt::join(escaped, " | "));
+  };
+  auto cells = [&](const std::string& hand, const std::string& method, const std::string& demos,
+                   const std::string& task, const Counts& c) {
+    std::vector<std::string> row = {
+        hand, method, demos, task,
+        c.errors ? fmt::format("{} ({} errors)", c.trials, c.errors) : std::to_string(c.trials)};
+    for (int n : {c.generation, c.grasp, c.manipulation})
+      row.push_back(fmt::format("{}/{}", n, c.trials));
+    row.push_back(fmt::format("{:.1f}", 100.0 * c.manipulation / c.trials));
+    line(row);
+  };
+  for (const auto& [key, tasks] : rows) {
+    const auto& [hand, method, demos] = key;
+    Counts all;
+    for (const auto& [task, counts] : tasks) {
+      cells(hand, method, demos, task, counts);
+      all.trials += counts.trials, all.errors += counts.errors;
+      all.generation += counts.generation, all.grasp += counts.grasp;
+      all.manipulation += counts.manipulation;
+    }
+    cells(hand, method, demos, "all tasks", all);
+  }
+  if (tex) out += "\\bottomrule\n\\end{tabular}\n";
+  return out;
+}
+
+}  // namespace
+
 PaperLayout ParsePaperLayout(std::string_view text) {
   if (text == "taskgrasp") return PaperLayout::kTaskGrasp;
   if (text == "dex") return PaperLayout::kDex;
   if (text == "ablation") return PaperLayout::kAblation;
   if (text == "generators") return PaperLayout::kGenerators;
+  if (text == "manipulation") return PaperLayout::kManipulation;
   throw ResultsError("layout '" + std::string(text) +
-                     "' is not one of taskgrasp, dex, ablation, generators");
+                     "' is not one of taskgrasp, dex, ablation, generators, manipulation");
 }
 
 std::string FormatPaperTable(const std::vector<TrialRecord>& records,
                              const std::vector<Rating>& ratings, const PaperTableOptions& options) {
   if (options.format != TableFormat::kMarkdown && options.format != TableFormat::kLatex)
     throw ResultsError("a paper layout is written as md or tex");
+  if (options.layout == PaperLayout::kManipulation) return ManipulationTable(records, options);
   const Table table = Build(records, ratings, options);
   return options.format == TableFormat::kLatex ? Latex(table, options) : Markdown(table, options);
 }

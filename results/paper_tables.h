@@ -6,7 +6,10 @@
 //  - dex (Table II): hands, then methods, down; category groups across (a
 //    suite's `categories` map of object-code patterns), then All;
 //  - ablation: the variants of each method down; hands across;
-//  - generators: each method's demonstration sources (`demos`) down; hands across.
+//  - generators: each method's demonstration sources (`demos`) down; hands across;
+//  - manipulation (Table IV): (hand, method, demos, task) down, each with
+//    an "all tasks" row; trials and the counts that passed each stage
+//    (generation, grasp, manipulation) across, then Success.
 // Every cell can carry its trial count and 95 % interval. Statistics are
 // Summarize's: success over all trials with the cluster bootstrap over
 // (object, task) pairs, PIA and Intent means.
@@ -23,9 +26,10 @@
 
 namespace gd::results {
 
-enum class PaperLayout { kTaskGrasp, kDex, kAblation, kGenerators };
+enum class PaperLayout { kTaskGrasp, kDex, kAblation, kGenerators, kManipulation };
 
-// "taskgrasp", "dex", "ablation", "generators"; throws ResultsError otherwise.
+// "taskgrasp", "dex", "ablation", "generators", "manipulation"; throws
+// ResultsError otherwise.
 PaperLayout ParsePaperLayout(std::string_view text);
 
 struct PaperTableOptions {

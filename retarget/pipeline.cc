@@ -458,7 +458,8 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
     const Eigen::Isometry3d correction = X_OG * pinch(grasp_frame).inverse();
     result.pregrasp = {correction * pinch(0) * X_GR, hand.OpenJoints()};
     result.grasp = {X_OG * X_GR, {}};
-    result.postgrasp = {correction * pinch(T - 1) * X_GR, {}};
+    for (int t = grasp_frame + 1; t < T; ++t)
+      result.postgrasp.push_back({correction * pinch(t) * X_GR, {}});
     return result;
   }
 
@@ -570,7 +571,11 @@ PipelineResult RetargetHumanMotion(const PipelineOptions& options, const assets:
   const Eigen::Isometry3d correction = X_OR * root_pose(grasp_frame).inverse();
   result.pregrasp = {correction * root_pose(0), q[0]};
   result.grasp = {X_OR, q_grasp};
-  result.postgrasp = {correction * root_pose(T - 1), q[T - 1]};
+  for (int t = grasp_frame + 1; t < T; ++t) {
+    PlanStep step{correction * root_pose(t), q_grasp};
+    for (size_t j = 0; j < step.q.size(); ++j) step.q[j] += q[t][j] - q[grasp_frame][j];
+    result.postgrasp.push_back(std::move(step));
+  }
   return result;
 }
 

@@ -108,7 +108,12 @@ struct StageReport {
 };
 
 struct PipelineResult {
-  PlanStep pregrasp, grasp, postgrasp;  // the plan τ
+  PlanStep pregrasp, grasp;  // the plan τ
+  // Its frames after the grasp frame, moved with the grasp's correction
+  // (contact refinement's); joints the grasp's plus the retargeted change
+  // since the grasp frame (empty for a jaw). Smooth as the hand trajectory
+  // optimisation left the motion.
+  std::vector<PlanStep> postgrasp;
   GraspType grasp_type = GraspType::kMediumWrap;
   std::string grasp_type_source;
   FingerMapping mapping;

@@ -17,6 +17,7 @@ packages=(
   clang libclang-rt-14-dev
   chromium
   munge slurmctld slurmd slurm-client
+  libhdf5-dev python3-h5py
 )
 # The Slurm test starts its own private munged, slurmctld and slurmd
 # (tests/harness/slurm_cluster.sh); the packages' system services are left

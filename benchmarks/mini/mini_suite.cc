@@ -286,7 +286,126 @@ void CreateFolders(const std::filesystem::path& path) {
   }
 }
 
+// Shifts a task modelled with the table at z = 0 so that the object's
+// bounding-box centre is W's origin.
+ManipulationTask Centred(ManipulationTask task) {
+  Eigen::AlignedBox3d box;
+  for (const TriangleMesh& piece : task.object.pieces) box.extend(piece.Bounds());
+  const Vector3d centre = box.center();
+  for (TriangleMesh& piece : task.object.pieces) piece.vertices.colwise() -= centre;
+  for (TriangleMesh& piece : task.fixtures) piece.vertices.colwise() -= centre;
+  task.support_z = -centre.z();
+  if (task.goal_clear_z) *task.goal_clear_z -= centre.z();
+  return task;
+}
+
+// A 24 x 12 x 10 cm box with a 10.4 x 2 cm slot in its top, and a 10 x 1.6 x
+// 10 cm bundle of tissues half inside it on a vertical slide with 0.5 N of
+// dry friction (the slot's grip). Pulled up 8 cm, its bottom is 3 cm clear
+// of the box: out (the slide stands in for the slot's guidance).
+ManipulationTask PullTissue() {
+  constexpr double kBoxX = 0.24, kBoxY = 0.12, kBoxZ = 0.10, kWall = 0.005;
+  constexpr double kSlotX = 0.104, kSlotY = 0.02;
+  ManipulationTask task;
+  task.object =
+      ObjectBuilder("manip-tissue", "tissue", "Tissue", {"tissue"}, 0.02,
+                    {{"pull_tissue", "Pull a tissue out of the box.", "tissue"}})
+          .Add("tissue", Prism(Shifted(kAlongZ, {0, 0, kBoxZ - 0.05}), Rect(0.10, 0.016), 0, 0.10))
+          .Build();
+  const auto slab = [](double x0, double x1, double y0, double y1, double z0, double z1) {
+    return Prism(Shifted(kAlongZ, {(x0 + x1) / 2, (y0 + y1) / 2, 0}), Rect(x1 - x0, y1 - y0), z0,
+                 z1);
+  };
+  const double top = kBoxZ - kWall;
+  task.fixtures = {
+      slab(-kBoxX / 2, kBoxX / 2, -kBoxY / 2, -kSlotY / 2, top,
+           kBoxZ),  // top, either side of the slot
+      slab(-kBoxX / 2, kBoxX / 2, kSlotY / 2, kBoxY / 2, top, kBoxZ),
+      slab(-kBoxX / 2, -kSlotX / 2, -kSlotY / 2, kSlotY / 2, top, kBoxZ),  // top, its ends
+      slab(kSlotX / 2, kBoxX / 2, -kSlotY / 2, kSlotY / 2, top, kBoxZ),
+      slab(-kBoxX / 2, kBoxX / 2, -kBoxY / 2, -kBoxY / 2 + kWall, 0, top),  // walls
+      slab(-kBoxX / 2, kBoxX / 2, kBoxY / 2 - kWall, kBoxY / 2, 0, top),
+      slab(-kBoxX / 2, -kBoxX / 2 + kWall, -kBoxY / 2 + kWall, kBoxY / 2 - kWall, 0, top),
+      slab(kBoxX / 2 - kWall, kBoxX / 2, -kBoxY / 2 + kWall, kBoxY / 2 - kWall, 0, top)};
+  // Centred later: the bundle spans z 0.05..0.15 here.
+  for (TriangleMesh& piece : task.object.pieces) piece.vertices.row(2).array() += 0.10;
+  task.slide = assets::SceneOptions::ObjectSlide{Vector3d::UnitZ(), 0.3, 0.5};
+  task.motion_W = {{0, 0, 0.12}};
+  task.goal_rise = 0.08;
+  task.goal_text = "the tissue pulled up at least 8 cm (out of the box)";
+  return Centred(std::move(task));
+}
+
+// A pot 20 cm across and 10 cm tall (a 5 mm wall in 16 wedges, a floor), its
+// lid a 21 cm disc 1 cm thick with a knob 3 cm across and 3 cm tall. Lifted 6
+// cm and moved 25 cm aside; the goal: the lid's centre 22 cm from the pot's
+// axis (no overlap with the rim from above).
+ManipulationTask OpenPot() {
+  constexpr double kR = 0.10, kHeight = 0.10;
+  ManipulationTask task;
+  task.object = ObjectBuilder("manip-pot-lid", "pot lid", "Pot lid", {"lid", "knob"}, 0.30,
+                              {{"open_pot", "Take the lid off the pot and set it aside.", "knob"}})
+                    .Add("lid", Prism(kAlongZ, Circle(0.105, 32), kHeight, kHeight + 0.01))
+                    .Add("knob", Prism(kAlongZ, Circle(0.015, 16), kHeight + 0.01, kHeight + 0.04))
+                    .Build();
+  for (TriangleMesh& piece : task.object.pieces) piece.vertices.row(2).array() += kHeight + 0.02;
+  task.fixtures = Wall(16, kR - 0.005, kR, 0.005, kR - 0.005, kR, kHeight);
+  task.fixtures.push_back(Prism(kAlongZ, Circle(kR, 32), 0, 0.005));
+  task.motion_W = {{0, 0, 0.06}, {0, 0.25, 0.06}};
+  task.goal_aside = 0.22;
+  task.goal_text = "the lid's centre at least 22 cm from the pot's axis (lifted off, set aside)";
+  return Centred(std::move(task));
+}
+
+// A vase 8 cm across and 20 cm tall (a 1 cm wall in 12 wedges, a 1 cm floor)
+// holding a flower: an 8 mm stem 29 cm long (labelled "stem" where it stands
+// above the rim) under a blossom 6 cm across. Lifted 25 cm; the goal: every
+// point of the flower 1 cm above the rim.
+ManipulationTask TakeFlower() {
+  constexpr double kRim = 0.20, kFloor = 0.01;
+  ManipulationTask task;
+  task.object = ObjectBuilder("manip-flower", "flower", "Flower", {"stem", "blossom"}, 0.03,
+                              {{"take_flower", "Take the flower out of the vase.", "stem"}})
+                    .Add("stem", Prism(kAlongZ, Circle(0.004, 12), kFloor, kRim))
+                    .Add("stem", Prism(kAlongZ, Circle(0.004, 12), kRim, kFloor + 0.29))
+                    .Add("blossom", Loft(kAlongZ, Circle(0.012, 12), kFloor + 0.29,
+                                         Circle(0.03, 12), kFloor + 0.33))
+                    .Build();
+  // Build() centred the flower; put it back on the vase's floor.
+  Eigen::AlignedBox3d box;
+  for (const TriangleMesh& piece : task.object.pieces) box.extend(piece.Bounds());
+  for (TriangleMesh& piece : task.object.pieces)
+    piece.vertices.row(2).array() += kFloor - box.min().z();
+  task.fixtures = Wall(12, 0.03, 0.04, kFloor, 0.03, 0.04, kRim);
+  task.fixtures.push_back(Prism(kAlongZ, Circle(0.04, 24), 0, kFloor));
+  task.motion_W = {{0, 0, 0.25}};
+  task.goal_clear_z = kRim + 0.01;
+  task.goal_text = "every point of the flower at least 1 cm above the vase's rim";
+  return Centred(std::move(task));
+}
+
+// The mini suite's bottle on the table; lifted 12 cm; the goal: 8 cm up and
+// still in the hand.
+ManipulationTask PickUpBottle() {
+  ManipulationTask task;
+  task.object = Bottle();
+  task.object.code = "manip-bottle";
+  task.object.tasks = {{"pick_up_bottle", "Pick up the bottle.", "body"}};
+  Eigen::AlignedBox3d box;
+  for (const TriangleMesh& piece : task.object.pieces) box.extend(piece.Bounds());
+  for (TriangleMesh& piece : task.object.pieces) piece.vertices.row(2).array() -= box.min().z();
+  task.motion_W = {{0, 0, 0.12}};
+  task.goal_rise = 0.08;
+  task.goal_held = true;
+  task.goal_text = "the bottle lifted at least 8 cm and still in the hand";
+  return Centred(std::move(task));
+}
+
 }  // namespace
+
+std::vector<ManipulationTask> BuildManipulationTasks() {
+  return {PullTissue(), OpenPot(), TakeFlower(), PickUpBottle()};
+}
 
 std::vector<MiniObject> BuildMiniObjects() {
   return {Mug(), Knife(), Hammer(), Spatula(), Screwdriver(), Bottle(), Pan()};

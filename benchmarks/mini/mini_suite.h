@@ -2,11 +2,13 @@
 
 #include <Eigen/Geometry>  // TriangleMesh::Bounds() returns an AlignedBox3d
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "assets/mesh.h"
 #include "assets/object_task.h"
+#include "assets/scene.h"
 
 namespace gd::benchmarks {
 
@@ -36,6 +38,35 @@ struct MiniObject {
 // Mug, knife, hammer, spatula, screwdriver, bottle and pan, always the same
 // (bit-identical geometry); no I/O.
 std::vector<MiniObject> BuildMiniObjects();
+
+// A post-grasp manipulation task (the seed paper's Table IV and its
+// policy-learning tasks): a movable object, the static fixture it sits in or
+// on, a table, and a goal on the object's state at the end.
+//
+// Frame W: the object rests at the identity (its bounding-box centre at the
+// origin, as MiniObject's), z up; the table is the plane z = support_z.
+// Units: metres, kilograms, newtons.
+struct ManipulationTask {
+  MiniObject object;                           // its one task names the part the hand grasps
+  std::vector<assets::TriangleMesh> fixtures;  // static convex pieces, in W
+  double support_z = 0;
+  // Where the object is not free (a tissue in its box's slot).
+  std::optional<assets::SceneOptions::ObjectSlide> slide;
+  // The task's motion of the object after the grasp, as a person would do
+  // it: displacements of its origin in W, reached in order (ground truth:
+  // only the synthetic demonstrator reads it).
+  std::vector<Eigen::Vector3d> motion_W;
+  // The goal; every term that is set must hold at the end.
+  double goal_rise = 0;                // m: the origin rose at least this along +z
+  double goal_aside = 0;               // m: the origin moved at least this horizontally
+  std::optional<double> goal_clear_z;  // m: every vertex of the object above this z
+  bool goal_held = false;              // the hand still touches the object
+  std::string goal_text;               // the goal in words
+};
+
+// Pull a tissue from its box, open a pot (lift its lid off and set it aside),
+// take a flower from a vase, pick up a bottle; always the same; no I/O.
+std::vector<ManipulationTask> BuildManipulationTasks();
 
 // Writes the objects in DexGraspNet's layout, so its reader serves both:
 //   <root>/meshdata/<code>/coacd/decomposed.obj  one `o convex_<i>` group per piece

@@ -113,8 +113,10 @@ void CorruptSegmentation(render::RaycastImage& image, int grow, int holes, Porta
 }  // namespace
 
 std::vector<std::string> CorruptionProfileNames() {
-  return {"clean",         "scale-drift",     "noisy",       "depth-affine",   "single-frame",
-          "hallucinating", "generator-drift", "video-depth", "hand-estimator", "segmentation"};
+  return {"clean",           "scale-drift",       "noisy",
+          "depth-affine",    "single-frame",      "hallucinating",
+          "generator-drift", "video-depth",       "hand-estimator",
+          "segmentation",    "implausible-motion"};
 }
 
 SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
@@ -147,7 +149,8 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
   GraspOptions grasp_options;
   grasp_options.seed = options.seed;
   const SyntheticGrasp grasp = SynthesizeGrasp(
-      hand, {object.pieces, object.piece_labels, task.task, truth.grasped_part}, grasp_options);
+      hand, {object.pieces, object.piece_labels, task.task, truth.grasped_part, options.obstacles},
+      grasp_options);
   truth.grasp_type = grasp.type;
   truth.grasp_status = grasp.reason.empty()
                            ? std::string(ToString(grasp.status))
@@ -156,6 +159,17 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
   trajectory_options.num_frames = options.num_frames;
   trajectory_options.grasp_frame = options.grasp_frame;
   trajectory_options.lift_height = options.lift_height;
+  trajectory_options.path_O = options.object_motion;
+  if (corruption.name == "implausible-motion") {
+    std::vector<Eigen::Vector3d> path = {Eigen::Vector3d::Zero()};
+    if (options.object_motion.empty())
+      path.push_back(options.lift_height * Eigen::Vector3d::UnitZ());
+    path.insert(path.end(), options.object_motion.begin(), options.object_motion.end());
+    // A third of the way along, then down through the support.
+    const Eigen::Vector3d turn = PointAlongPath(path, 1.0 / 3);
+    trajectory_options.path_O = {turn,
+                                 Eigen::Vector3d(turn.x(), turn.y(), -0.05 * corruption.strength)};
+  }
   const SyntheticTrajectory trajectory = MakeTrajectory(hand, grasp, trajectory_options);
 
   Eigen::AlignedBox3d box;

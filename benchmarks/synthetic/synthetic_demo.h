@@ -43,6 +43,10 @@ namespace gd::benchmarks::synthetic {
 //    wrong in depth: the hand scaled about the camera centre by 1 ± 0.15 ·
 //    strength per video, slid along its rays by N(0, (1 cm · strength)²)
 //    per frame, each keypoint moved N(0, (2 px · strength)²) in the image.
+//  - "implausible-motion": the object's motion after the grasp turns, a
+//    third of the way along it, toward 5 cm · strength below where it
+//    rested, through what it rests on or in (a table, a box, a vase): the
+//    long-horizon hallucination of generated videos. The grasp is unchanged.
 //  - "segmentation": per frame the hand and object masks grown or shrunk by
 //    up to 2 px · strength (uniform, rounded), with round(3 · strength)
 //    holes of radius 3 px (the label image is changed; depth is kept).
@@ -60,7 +64,14 @@ struct SyntheticDemoOptions {
   uint64_t seed = 0;
   int num_frames = 24;
   int grasp_frame = 16;
-  double lift_height = 0.05;  // m, after the grasp
+  double lift_height = 0.05;  // m, after the grasp, when `object_motion` is empty
+  // The object's motion after the grasp (a manipulation task's): its
+  // origin's displacements in the object frame, reached in order by the last
+  // frame (TrajectoryOptions::path_O).
+  std::vector<Eigen::Vector3d> object_motion;
+  // What the hand keeps out of besides the object (fixtures, the table), in
+  // the object frame (SynthesisTarget::obstacles_O).
+  std::vector<assets::TriangleMesh> obstacles;
   // The camera: OpenCV convention, looking at the object's bounding-box
   // centre from `camera_distance` along `view_direction_O` (from the object
   // toward the camera, object frame), image up along +z_O.

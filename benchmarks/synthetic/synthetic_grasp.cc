@@ -137,6 +137,8 @@ Target Prepare(const SynthesisTarget& target) {
     (on_part ? prepared.part : prepared.other).emplace_back(piece);
     prepared.all.emplace_back(piece);
   }
+  for (const assets::TriangleMesh& obstacle : target.obstacles_O)
+    prepared.all.emplace_back(obstacle);
   if (prepared.part_pieces.empty()) {
     throw InputError(
         fmt::format("synthetic grasp: no piece carries the task part \"{}\"", target.part));
@@ -609,6 +611,18 @@ SyntheticGrasp SynthesizeGrasp(const SyntheticHand& hand, const SynthesisTarget&
   return grasp;
 }
 
+Vector3d PointAlongPath(const std::vector<Vector3d>& path, double s) {
+  double length = 0;
+  for (size_t k = 1; k < path.size(); ++k) length += (path[k] - path[k - 1]).norm();
+  double left = s * length;
+  for (size_t k = 1; k < path.size(); ++k) {
+    const double leg = (path[k] - path[k - 1]).norm();
+    if (left <= leg && leg > 0) return path[k - 1] + left / leg * (path[k] - path[k - 1]);
+    left -= leg;
+  }
+  return path.back();
+}
+
 SyntheticTrajectory MakeTrajectory(const SyntheticHand& hand, const SyntheticGrasp& grasp,
                                    const TrajectoryOptions& options) {
   if (!(options.grasp_frame > 0 && options.grasp_frame < options.num_frames - 1)) {
@@ -617,6 +631,9 @@ SyntheticTrajectory MakeTrajectory(const SyntheticHand& hand, const SyntheticGra
   }
   SyntheticTrajectory trajectory;
   trajectory.grasp_frame = options.grasp_frame;
+  std::vector<Vector3d> path = {Vector3d::Zero()};
+  if (options.path_O.empty()) path.push_back(options.lift_height * Vector3d::UnitZ());
+  path.insert(path.end(), options.path_O.begin(), options.path_O.end());
   for (int i = 0; i < options.num_frames; ++i) {
     TrajectoryFrame frame;
     frame.X_OW = grasp.X_OW;
@@ -631,7 +648,7 @@ SyntheticTrajectory MakeTrajectory(const SyntheticHand& hand, const SyntheticGra
     } else if (i > options.grasp_frame) {
       const double s = static_cast<double>(i - options.grasp_frame) /
                        (options.num_frames - 1 - options.grasp_frame);
-      frame.X_OM.translation() = Smoothstep(s) * options.lift_height * Vector3d::UnitZ();
+      frame.X_OM.translation() = PointAlongPath(path, Smoothstep(s));
       frame.X_OW = frame.X_OM * grasp.X_OW;
     }
     frame.keypoints_O = hand.ForwardKinematics(frame.X_OW, frame.q);

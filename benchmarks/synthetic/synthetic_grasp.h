@@ -30,6 +30,9 @@ struct SynthesisTarget {
   std::vector<std::string> piece_labels;  // one per piece
   std::string task;                       // e.g. "drink"
   std::string part;                       // one of piece_labels
+  // What else the hand must keep out of (a vase around a flower, the
+  // table), in O; they are not grasped.
+  std::vector<assets::TriangleMesh> obstacles_O;
 };
 
 // The grasp type for a target, from the task part's shape: its extents
@@ -139,10 +142,18 @@ struct SyntheticGrasp {
 SyntheticGrasp SynthesizeGrasp(const SyntheticHand& hand, const SynthesisTarget& target,
                                const GraspOptions& options = {});
 
+// The point a fraction s in [0, 1] of the way along the polyline `path` (by
+// length; its first point at 0, its last at 1).
+Eigen::Vector3d PointAlongPath(const std::vector<Eigen::Vector3d>& path, double s);
+
 struct TrajectoryOptions {
   int num_frames = 40;
   int grasp_frame = 28;       // frames before it approach, after it lift
-  double lift_height = 0.05;  // m up (+z_O) at the last frame
+  double lift_height = 0.05;  // m up (+z_O) at the last frame, when `path_O` is empty
+  // The object's motion after the grasp: displacements of its origin (O),
+  // reached in order along straight legs at a smoothstep over the path's
+  // length by the last frame. Empty: the lift.
+  std::vector<Eigen::Vector3d> path_O;
 };
 
 // One demonstration frame. O is the object's rest frame (fixed to the table);
@@ -161,7 +172,8 @@ struct SyntheticTrajectory {
 
 // Frame 0 at the grasp's pre-grasp, a straight approach whose fingers close
 // over its second half, the grasp at
-// grasp_frame, then a vertical lift of hand and object together; positions
+// grasp_frame, then a vertical lift (or TrajectoryOptions::path_O) of hand
+// and object together; positions
 // and flexions ease in and out (smoothstep). Throws gd::InputError unless
 // 0 < grasp_frame < num_frames - 1.
 SyntheticTrajectory MakeTrajectory(const SyntheticHand& hand, const SyntheticGrasp& grasp,

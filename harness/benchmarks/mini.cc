@@ -39,7 +39,7 @@ class MiniBenchmark : public Benchmark {
       object.piece_labels = o.piece_labels;
       object.tasks = o.tasks;
       object.mass_kg = o.mass_kg;
-      object.demo_model = DemoModel{o, Eigen::Vector3d::Zero()};
+      object.demo_model = DemoModel{o, Eigen::Vector3d::Zero(), {}, {}};
       object.support_z = LowestPoint(o.pieces);  // z up, as it rests on a table
       return object;
     }

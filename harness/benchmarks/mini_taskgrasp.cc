@@ -19,7 +19,7 @@ class MiniTaskGraspBenchmark : public TaskGraspBenchmark {
   // The mini model in its own frame M: the scan's frame O is centred on the
   // cloud's mean, so M sits at a shift in it.
   std::optional<DemoModel> DemoModelOf(const BenchmarkObject& object) const override {
-    DemoModel model{benchmarks::MiniObjectForTaskGraspName(object.code), {}};
+    DemoModel model{benchmarks::MiniObjectForTaskGraspName(object.code), {}, {}, {}};
     model.p_WM = object.pieces.at(0).vertices.col(0) - model.object.pieces.at(0).vertices.col(0);
     return model;
   }

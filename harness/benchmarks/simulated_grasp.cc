@@ -67,8 +67,9 @@ nlohmann::ordered_json MotionJson(const metrics::SuccessProtocol& protocol,
           {"directions", DirectionsJson(result.directions)}};
 }
 
-void ScoreBySimulation(const ScoreRequest& request, TrialEnv& env, results::TrialRecord& record,
-                       nlohmann::ordered_json& details) {
+metrics::SuccessResult ScoreBySimulation(const ScoreRequest& request, TrialEnv& env,
+                                         results::TrialRecord& record,
+                                         nlohmann::ordered_json& details) {
   const TrialSpec& trial = *request.trial;
   const BenchmarkObject& object = *request.object;
   const assets::HandModel& hand = env.hand();
@@ -76,6 +77,7 @@ void ScoreBySimulation(const ScoreRequest& request, TrialEnv& env, results::Tria
   grasp.grasp = request.plan->grasp;
   grasp.pregrasp = request.plan->pregrasp;
   grasp.squeeze = request.plan->squeeze;
+  grasp.postgrasp = request.plan->postgrasp;
   if (grasp.grasp.q.empty())
     grasp.grasp.q = CloseAtPose(hand, object, trial.scale, trial.task, grasp.grasp.X_WR);
   grasp.contacts_per_piece = !object.piece_labels.empty();
@@ -83,8 +85,15 @@ void ScoreBySimulation(const ScoreRequest& request, TrialEnv& env, results::Tria
   mjData* data = env.Data(scene);
   // [render hook 1/2] the protocol's states for a video (harness/trial_render.h)
   SimulationRecorder recorder(scene.scene->model.get(), env.render().video_fps);
-  if (env.rendering() && env.render().video)
-    grasp.on_step = [&recorder](const mjData& d) { recorder.OnStep(d); };
+  const bool video = env.rendering() && env.render().video;
+  const TrialObserver* observer = env.observer();
+  if (video || observer != nullptr) {
+    const assets::CompiledScene* compiled = scene.scene.get();
+    grasp.on_step = [&recorder, video, observer, compiled](const mjData& d) {
+      if (video) recorder.OnStep(d);
+      if (observer != nullptr) observer->on_step(*compiled, d);
+    };
+  }
   const metrics::SuccessResult result =
       metrics::EvaluateSuccess(env.protocol(), *scene.scene, hand, grasp, *scene.distance, data);
 
@@ -125,6 +134,7 @@ void ScoreBySimulation(const ScoreRequest& request, TrialEnv& env, results::Tria
                       object.piece_labels},
                      details);
   }
+  return result;
 }
 
 std::string CategoryOfCode(const std::string& code) {

@@ -39,9 +39,12 @@ results::TrialStatus StatusOf(const metrics::SuccessResult& result);
 // trial's scale: success is the verdict, PIA from the (hand geom, piece)
 // contacts at the grasp where the object has part labels and the trial a
 // task; penetration, contacts and timings as metrics; the per-direction
-// outcomes in the details; views when the suite renders.
-void ScoreBySimulation(const ScoreRequest& request, TrialEnv& env, results::TrialRecord& record,
-                       nlohmann::ordered_json& details);
+// outcomes in the details; views when the suite renders. The plan's
+// post-grasp waypoints go to the protocol (its "postgrasp" test follows
+// them); the trial's observer sees every step. Returns the protocol's result.
+metrics::SuccessResult ScoreBySimulation(const ScoreRequest& request, TrialEnv& env,
+                                         results::TrialRecord& record,
+                                         nlohmann::ordered_json& details);
 
 // A real object's model for the synthetic demonstrator: its own pieces,
 // part labels and tasks, in its own frame (p_WM = 0); the category is its

@@ -126,9 +126,10 @@ void TaskGraspBenchmark::Score(const ScoreRequest& request, TrialEnv& env,
     const SceneEntry scene = env.Scene(object, 1.0);
     if (q.empty()) q = CloseAtPose(hand, object, 1.0, trial.task, X_WR);
     mjData* data = env.Data(scene);
-    const metrics::SuccessResult physics =
-        metrics::EvaluateSuccess(env.protocol(), *scene.scene, hand,
-                                 {{X_WR, q}, std::nullopt, std::nullopt}, *scene.distance, data);
+    metrics::GraspToTest to_test;
+    to_test.grasp = {X_WR, q};
+    const metrics::SuccessResult physics = metrics::EvaluateSuccess(
+        env.protocol(), *scene.scene, hand, to_test, *scene.distance, data);
     if (StatusOf(physics) != results::TrialStatus::kError)
       record.metrics["physics_success"] = physics.verdict == metrics::GraspVerdict::kHeld ? 1 : 0;
     record.metrics["penetration_max_mm"] = 1e3 * physics.penetration_max;

@@ -33,6 +33,7 @@
 #include "harness/inspect.h"
 #include "harness/nightly.h"
 #include "harness/part_figure.h"
+#include "harness/policy_export.h"
 #include "harness/registry.h"
 #include "harness/runner.h"
 #include "harness/slurm.h"
@@ -611,8 +612,9 @@ int main(int argc, char** argv) {
   report
       ->add_option("--layout", layout,
                    "A paper table (docs/reports.md): taskgrasp (Table I), dex (Table II, by the "
-                   "suite's categories), ablation (variants), generators (demonstration sources)")
-      ->check(CLI::IsMember({"taskgrasp", "dex", "ablation", "generators"}));
+                   "suite's categories), ablation (variants), generators (demonstration "
+                   "sources), manipulation (Table IV: stage counts per task)")
+      ->check(CLI::IsMember({"taskgrasp", "dex", "ablation", "generators", "manipulation"}));
   report->add_flag("--n", layout_n, "With --layout: each cell's trial count");
   std::vector<std::string> layout_figures;
   report->add_option("--figure", layout_figures,
@@ -639,6 +641,41 @@ int main(int argc, char** argv) {
   export_plans->add_option("--out", export_out, "The JSONL file to write")->required();
   export_plans->add_option("--method", export_method, "Only this method's trials");
   export_plans->add_option("--variant", export_variant, "Only this variant's trials");
+
+  CLI::App* export_rollouts = app.add_subcommand(
+      "export",
+      "Write a task's successful rollouts as a robomimic-style HDF5 dataset for policy learning "
+      "(docs/manipulation.md)");
+  std::string export_suite;
+  std::vector<std::string> export_overrides;
+  gd::harness::PolicyExportOptions export_options;
+  std::string export_file;
+  export_rollouts
+      ->add_option("SUITE", export_suite, "Suite file, e.g. benchmarks/manipulation.yaml")
+      ->required()
+      ->check(CLI::ExistingFile);
+  export_rollouts->add_option("OVERRIDES", export_overrides, "key.path=value, as for `run`");
+  export_rollouts->add_option("--task", export_options.task, "The task, e.g. pull_tissue")
+      ->required();
+  export_rollouts->add_option("--hand", export_options.hand, "The suite's hand, e.g. shadow")
+      ->required();
+  export_rollouts
+      ->add_option("--method", export_options.method_index,
+                   "Which of the suite's methods plans (0-based)")
+      ->capture_default_str();
+  export_rollouts->add_option("--rollouts", export_options.rollouts, "Successful rollouts to write")
+      ->capture_default_str();
+  export_rollouts
+      ->add_option("--max-trials", export_options.max_trials,
+                   "Trials to try at most (0: 4 x rollouts)")
+      ->capture_default_str();
+  export_rollouts->add_option("--image-size", export_options.image_size, "Camera image side, px")
+      ->capture_default_str();
+  export_rollouts
+      ->add_option("--control-hz", export_options.control_hz, "Samples per simulated second")
+      ->capture_default_str();
+  export_rollouts->add_flag("--depth", export_options.depth, "Also a depth image per sample");
+  export_rollouts->add_option("--out", export_file, "The .hdf5 file to write")->required();
 
   CLI::App* import_grasps = app.add_subcommand(
       "import-grasps",
@@ -1064,6 +1101,26 @@ int main(int argc, char** argv) {
     }
     if (import_grasps->parsed()) {
       return ImportGrasps(import_format, import_file, grasps_out, import_options);
+    }
+    if (export_rollouts->parsed()) {
+      export_options.out = export_file;
+      export_options.on_trial = [&export_options](int written, int tried,
+                                                  const std::string& outcome) {
+        std::cerr << fmt::format("export: trial {}: {}; {}/{} rollouts written\n", tried, outcome,
+                                 written, export_options.rollouts);
+      };
+      const gd::harness::PolicyExportReport done = gd::harness::ExportRollouts(
+          gd::harness::LoadSuite(export_suite, export_overrides), export_options);
+      std::cout << fmt::format("{}: {} rollouts ({} samples) of {} trials, {:.1f} MB, {:.1f} s\n",
+                               export_file, done.written, done.samples, done.tried,
+                               done.bytes / 1e6, done.seconds);
+      if (done.written < export_options.rollouts) {
+        std::cerr << fmt::format(
+            "export: only {} of {} rollouts succeeded in {} trials (raise --max-trials)\n",
+            done.written, export_options.rollouts, done.tried);
+        return 1;
+      }
+      return 0;
     }
     if (export_plans->parsed()) {
       return ExportPlans(export_dir, export_out, export_method, export_variant);

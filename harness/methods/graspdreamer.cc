@@ -191,8 +191,8 @@ MethodResult GraspDreamerMethod::Plan(const MethodInput& input, MethodServices& 
       fmt::format("{}|{:.17g}|{}|{}|{}|{}", demos_.Text(), demos_.strength, model.object.code,
                   task.task, input.seed_index, fmt::ptr(input.observation));
   const auto& demo = services.cache->Get<std::shared_ptr<const GraspDreamerDemo>>(demo_key, [&] {
-    return LoadGraspDreamerDemo(demos_, model.object, task, input.seed_index, *input.observation,
-                                model.p_WM, provider_cache);
+    return LoadGraspDreamerDemo(demos_, model, task, input.seed_index, *input.observation,
+                                provider_cache);
   });
   retarget::PipelineInput pipeline_input = demo->input;
   pipeline_input.observation = input.observation;
@@ -241,6 +241,8 @@ MethodResult GraspDreamerMethod::Plan(const MethodInput& input, MethodServices& 
   GraspPlan grasp;
   grasp.grasp.X_WR = plan.grasp.X_WR;
   grasp.grasp.q = plan.grasp.q;  // empty for a jaw: it closes at the pose
+  for (const retarget::PlanStep& step : plan.postgrasp)
+    grasp.postgrasp.push_back({step.X_WR, step.q});
   result.plan = grasp;
   return result;
 }

@@ -39,9 +39,9 @@ uint64_t DemoSeed(const std::string& object, const std::string& task, int seed_i
 }  // namespace
 
 std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
-    const DemoSource& source, const benchmarks::MiniObject& object,
-    const benchmarks::MiniTask& task, int seed_index, const assets::Observation& observation,
-    const Eigen::Vector3d& p_WM, const fs::path& provider_cache) {
+    const DemoSource& source, const DemoModel& model, const benchmarks::MiniTask& task,
+    int seed_index, const assets::Observation& observation, const fs::path& provider_cache) {
+  const benchmarks::MiniObject& object = model.object;
   auto demo = std::make_shared<GraspDreamerDemo>();
   assets::DemoImages images;
   if (source.kind == "synthetic") {
@@ -51,7 +51,14 @@ std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
     options.width = observation.camera.width;
     options.height = observation.camera.height;
     options.focal = observation.camera.fx;
-    options.X_OC = Eigen::Translation3d(-p_WM) * observation.X_WC;
+    options.X_OC = Eigen::Translation3d(-model.p_WM) * observation.X_WC;
+    // M is W moved by p_WM: displacements are the same.
+    options.object_motion = model.motion_W;
+    if (!model.motion_W.empty()) options.num_frames = options.grasp_frame + 1 + 20;
+    for (assets::TriangleMesh obstacle : model.obstacles_W) {
+      obstacle.vertices.colwise() -= model.p_WM;
+      options.obstacles.push_back(std::move(obstacle));
+    }
     benchmarks::synthetic::SyntheticDemo synthetic =
         benchmarks::synthetic::MakeSyntheticDemo(object, task, options);
     demo->bundle = std::move(synthetic.bundle);

@@ -26,7 +26,9 @@ struct GraspDreamerDemo {
 //  - synthetic: MakeSyntheticDemo with the profile and strength, seeded by
 //    (object, task, seed_index), its frame 0 seen from `observation`'s
 //    camera (the generator is conditioned on the observation image), the
-//    model placed at p_WM;
+//    model's object placed at p_WM and moved along its motion_W after the
+//    grasp (20 frames) where that is not empty, the hand kept out of its
+//    obstacles;
 //  - folder: <dir>/<object code>/<task>/ (with seed_index > 0:
 //    <dir>/<object>/<task>/<seed_index>/);
 //  - providers: GenerateDemo with the file's providers, cached under
@@ -34,9 +36,9 @@ struct GraspDreamerDemo {
 // Throws gd::InputError for a missing or broken bundle, ProviderFailure when
 // generation fails or every try is rejected.
 std::shared_ptr<const GraspDreamerDemo> LoadGraspDreamerDemo(
-    const DemoSource& source, const benchmarks::MiniObject& object,
-    const benchmarks::MiniTask& task, int seed_index, const assets::Observation& observation,
-    const Eigen::Vector3d& p_WM, const std::filesystem::path& provider_cache);
+    const DemoSource& source, const DemoModel& model, const benchmarks::MiniTask& task,
+    int seed_index, const assets::Observation& observation,
+    const std::filesystem::path& provider_cache);
 
 // The pipeline's options for the method's switches.
 retarget::PipelineOptions PipelineOptionsOf(const PipelineSwitches& switches);

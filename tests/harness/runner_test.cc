@@ -261,7 +261,7 @@ TEST(SuiteTest, ProtocolSettingsThatCannotRunAreRefusedAtRead) {
       "suite: x\nbenchmarks: [{name: mini}]\nhands: [shadow]\nmethods: [heuristic-palm-facing]\n";
   const std::pair<const char*, const char*> cases[] = {
       {"protocol.test_motion=shake",
-       "key 'protocol.test_motion': expected pull or lift-shake, found 'shake'"},
+       "key 'protocol.test_motion': expected pull, lift-shake or postgrasp, found 'shake'"},
       {"protocol.success_rule=contact+grip",
        "key 'protocol.success_rule': expected terms contact, pose"},
       {"protocol.motion_frame=object", "key 'protocol.motion_frame': expected hand or world"},

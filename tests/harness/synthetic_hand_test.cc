@@ -131,7 +131,7 @@ TEST(SyntheticHandTest, ScaleOutsideRangeIsAnInputError) {
 }
 
 SynthesisTarget TargetOf(const MiniObject& object, const MiniTask& task) {
-  return {object.pieces, object.piece_labels, task.task, task.part};
+  return {object.pieces, object.piece_labels, task.task, task.part, {}};
 }
 
 TEST(SyntheticGraspTest, GraspTypesFollowTheTaskPart) {

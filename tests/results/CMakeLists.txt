@@ -1,1 +1,1 @@
-gd_add_test_suite(results DEPS SQLite::SQLite3 opencv::imgcodecs opencv::core fmt::fmt)
+gd_add_test_suite(results DEPS SQLite::SQLite3 opencv::imgcodecs opencv::core fmt::fmt HDF5::HDF5)
