@@ -5,6 +5,9 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# The Python module (python/) links the modules' static libraries into a
+# shared object.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
 endif()
@@ -15,6 +18,7 @@ option(GD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 # libFuzzer targets for the readers of outside bytes (fuzz/, scripts/fuzz.sh):
 # a build of its own, with clang, of the readers' modules and the targets only.
 option(GD_FUZZ "Build the libFuzzer targets (clang) instead of the project" OFF)
+option(GD_BUILD_PYTHON "Build the Python module (pybind11)" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(GD_FUZZ)
@@ -89,4 +93,7 @@ add_subdirectory(benchmarks)
 if(GD_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GD_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()

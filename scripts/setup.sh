@@ -18,6 +18,7 @@ packages=(
   chromium
   munge slurmctld slurmd slurm-client
   libhdf5-dev python3-h5py
+  pybind11-dev python3-dev
 )
 # The Slurm test starts its own private munged, slurmctld and slurmd
 # (tests/harness/slurm_cluster.sh); the packages' system services are left
