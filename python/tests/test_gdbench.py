@@ -240,6 +240,28 @@ class Example(unittest.TestCase):
 
 
 class Runs(unittest.TestCase):
+    def test_a_mini_run_reads_back_as_the_cli_reports_it(self):
+        with tempfile.TemporaryDirectory(prefix="gdbench-py-mini-") as tmp:
+            suite = os.path.join(tmp, "mini.yaml")
+            with open(suite, "w") as f:
+                f.write("suite: mini-py\n"
+                        "benchmarks:\n  - {name: mini, split: mini, objects: [mini-mug, mini-knife]}\n"
+                        "hands: [allegro]\nmethods: [heuristic-palm-facing]\nprotocol: dexgraspnet\n")
+            out = os.path.join(tmp, "run")
+            subprocess.run([GDBENCH, "run", suite, "--out", out, "--no-progress"], check=True,
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            run = gdbench.Run(out)
+            trials = run.trials()
+            # The mug's two tasks and the knife's two.
+            self.assertEqual(sorted((t["object"], t["task"]) for t in trials),
+                             [("mini-knife", "cut"), ("mini-knife", "handover"),
+                              ("mini-mug", "drink"), ("mini-mug", "handover")])
+            columns = run.columns()
+            rows = run.summary()["rows"]
+            self.assertEqual(len(rows), 1)
+            self.assertAlmostEqual(rows[0]["success"], float(np.mean(columns["success"])))
+            self.assertIn("mini-py", run.config())
+
     def test_a_run_reads_as_trials_columns_summary_and_config(self):
         run = gdbench.Run(EvalRun.path())
         trials = run.trials()
