@@ -138,6 +138,9 @@ class ObjectBuilder {
     return *this;
   }
 
+  // The pieces as modelled (a manipulation task's, in its table frame).
+  MiniObject Modelled() { return std::move(object_); }
+
   // Moves the bounding-box centre to the origin: the pieces are modelled in
   // whatever frame is convenient (a mug's axis at x = y = 0, a tool from x = 0).
   MiniObject Build() {
@@ -311,7 +314,7 @@ ManipulationTask PullTissue() {
       ObjectBuilder("manip-tissue", "tissue", "Tissue", {"tissue"}, 0.02,
                     {{"pull_tissue", "Pull a tissue out of the box.", "tissue"}})
           .Add("tissue", Prism(Shifted(kAlongZ, {0, 0, kBoxZ - 0.05}), Rect(0.10, 0.016), 0, 0.10))
-          .Build();
+          .Modelled();
   const auto slab = [](double x0, double x1, double y0, double y1, double z0, double z1) {
     return Prism(Shifted(kAlongZ, {(x0 + x1) / 2, (y0 + y1) / 2, 0}), Rect(x1 - x0, y1 - y0), z0,
                  z1);
@@ -327,8 +330,6 @@ ManipulationTask PullTissue() {
       slab(-kBoxX / 2, kBoxX / 2, kBoxY / 2 - kWall, kBoxY / 2, 0, top),
       slab(-kBoxX / 2, -kBoxX / 2 + kWall, -kBoxY / 2 + kWall, kBoxY / 2 - kWall, 0, top),
       slab(kBoxX / 2 - kWall, kBoxX / 2, -kBoxY / 2 + kWall, kBoxY / 2 - kWall, 0, top)};
-  // Centred later: the bundle spans z 0.05..0.15 here.
-  for (TriangleMesh& piece : task.object.pieces) piece.vertices.row(2).array() += 0.10;
   task.slide = assets::SceneOptions::ObjectSlide{Vector3d::UnitZ(), 0.3, 0.5};
   task.motion_W = {{0, 0, 0.12}};
   task.goal_rise = 0.08;
@@ -347,8 +348,7 @@ ManipulationTask OpenPot() {
                               {{"open_pot", "Take the lid off the pot and set it aside.", "knob"}})
                     .Add("lid", Prism(kAlongZ, Circle(0.105, 32), kHeight, kHeight + 0.01))
                     .Add("knob", Prism(kAlongZ, Circle(0.015, 16), kHeight + 0.01, kHeight + 0.04))
-                    .Build();
-  for (TriangleMesh& piece : task.object.pieces) piece.vertices.row(2).array() += kHeight + 0.02;
+                    .Modelled();
   task.fixtures = Wall(16, kR - 0.005, kR, 0.005, kR - 0.005, kR, kHeight);
   task.fixtures.push_back(Prism(kAlongZ, Circle(kR, 32), 0, 0.005));
   task.motion_W = {{0, 0, 0.06}, {0, 0.25, 0.06}};
@@ -370,12 +370,7 @@ ManipulationTask TakeFlower() {
                     .Add("stem", Prism(kAlongZ, Circle(0.004, 12), kRim, kFloor + 0.29))
                     .Add("blossom", Loft(kAlongZ, Circle(0.012, 12), kFloor + 0.29,
                                          Circle(0.03, 12), kFloor + 0.33))
-                    .Build();
-  // Build() centred the flower; put it back on the vase's floor.
-  Eigen::AlignedBox3d box;
-  for (const TriangleMesh& piece : task.object.pieces) box.extend(piece.Bounds());
-  for (TriangleMesh& piece : task.object.pieces)
-    piece.vertices.row(2).array() += kFloor - box.min().z();
+                    .Modelled();
   task.fixtures = Wall(12, 0.03, 0.04, kFloor, 0.03, 0.04, kRim);
   task.fixtures.push_back(Prism(kAlongZ, Circle(0.04, 24), 0, kFloor));
   task.motion_W = {{0, 0, 0.25}};

@@ -163,8 +163,8 @@ SyntheticDemo MakeSyntheticDemo(const MiniObject& object, const MiniTask& task,
   if (corruption.name == "implausible-motion") {
     std::vector<Eigen::Vector3d> path = {Eigen::Vector3d::Zero()};
     if (options.object_motion.empty())
-      path.push_back(options.lift_height * Eigen::Vector3d::UnitZ());
-    path.insert(path.end(), options.object_motion.begin(), options.object_motion.end());
+      trajectory_options.path_O = {options.lift_height * Eigen::Vector3d::UnitZ()};
+    path.insert(path.end(), trajectory_options.path_O.begin(), trajectory_options.path_O.end());
     // A third of the way along, then down through the support.
     const Eigen::Vector3d turn = PointAlongPath(path, 1.0 / 3);
     trajectory_options.path_O = {turn,

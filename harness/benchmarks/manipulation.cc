@@ -21,8 +21,7 @@ namespace {
 
 // The goal's terms at the object's end pose, each as a figure and whether it holds.
 struct GoalCheck {
-  bool reached = true;
-  std::vector<std::string> missed;
+  std::vector<std::string> missed;  // the terms that do not hold; empty: reached
   std::map<std::string, double> metrics;
 };
 
@@ -33,12 +32,10 @@ GoalCheck CheckGoal(const benchmarks::ManipulationTask& task,
   check.metrics["rise_mm"] = 1e3 * p.z();
   check.metrics["aside_mm"] = 1e3 * std::hypot(p.x(), p.y());
   if (task.goal_rise > 0 && p.z() < task.goal_rise) {
-    check.reached = false;
     check.missed.push_back(
         fmt::format("rose {:.0f} mm of {:.0f}", 1e3 * p.z(), 1e3 * task.goal_rise));
   }
   if (task.goal_aside > 0 && std::hypot(p.x(), p.y()) < task.goal_aside) {
-    check.reached = false;
     check.missed.push_back(fmt::format("moved {:.0f} mm aside of {:.0f}",
                                        1e3 * std::hypot(p.x(), p.y()), 1e3 * task.goal_aside));
   }
@@ -48,13 +45,11 @@ GoalCheck CheckGoal(const benchmarks::ManipulationTask& task,
       lowest = std::min(lowest, (end.X_WO_end * piece.vertices).row(2).minCoeff());
     check.metrics["clearance_mm"] = 1e3 * (lowest - *task.goal_clear_z);
     if (lowest < *task.goal_clear_z) {
-      check.reached = false;
       check.missed.push_back(fmt::format("its lowest point {:.0f} mm below the clearance height",
                                          1e3 * (*task.goal_clear_z - lowest)));
     }
   }
   if (task.goal_held && !end.contact_at_end) {
-    check.reached = false;
     check.missed.push_back("no longer in the hand");
   }
   return check;
@@ -126,7 +121,6 @@ class ManipulationBenchmark : public Benchmark {
     const bool grasped = result.postgrasp && result.postgrasp->grasp_held;
     record.metrics["stage_grasp"] = grasped ? 1 : 0;
     GoalCheck goal;
-    goal.reached = false;
     if (result.postgrasp) {
       goal = CheckGoal(task, *result.postgrasp);
       for (const auto& [name, value] : goal.metrics) record.metrics[name] = value;
@@ -143,7 +137,7 @@ class ManipulationBenchmark : public Benchmark {
                               {"goal", task.goal_text},
                               {"goal_missed", goal.missed}};
     }
-    const bool manipulated = has_motion && grasped && goal.reached;
+    const bool manipulated = has_motion && grasped && goal.missed.empty();
     record.metrics["stage_manipulation"] = manipulated ? 1 : 0;
     record.metrics["success"] = manipulated ? 1 : 0;
     record.status = manipulated ? results::TrialStatus::kSuccess : results::TrialStatus::kFailed;
