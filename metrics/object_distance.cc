@@ -195,8 +195,15 @@ ObjectDistance::Gap ObjectDistance::GeomGap(const mjModel* m, const mjData* d, i
   fcl::distance(&impl_->object, &probe, request, result);
   // The object is o1 of the query, so b1 is its triangle: FCL numbers a
   // BVH's primitives in the order they were added, which is pieces in order.
-  Gap gap{result.min_distance, result.nearest_points[1], result.nearest_points[0],
-          static_cast<int>(result.b1)};
+  // FCL 0.7.0 gives a BVH–primitive pair's nearest points each in its own
+  // object's frame (measured: tests/metrics/object_distance_test.cc); the
+  // object's is O. The probe's point is whichever reading lies the gap away.
+  const Eigen::Vector3d p_object = result.nearest_points[0];
+  const Eigen::Vector3d raw = result.nearest_points[1], mapped = X_OG * raw;
+  const double gap_m = result.min_distance;
+  const bool local =
+      std::abs((mapped - p_object).norm() - gap_m) < std::abs((raw - p_object).norm() - gap_m);
+  Gap gap{gap_m, local ? mapped : raw, p_object, static_cast<int>(result.b1)};
   if (gap.distance > 0 && Depth(X_OG.translation()) > 0) gap.distance = 0;  // wholly inside
   return gap;
 }

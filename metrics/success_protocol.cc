@@ -18,6 +18,13 @@ using Clock = std::chrono::steady_clock;
 const Eigen::Vector3d kDirections[6] = {{0, 0, -1}, {0, 0, 1}, {1, 0, 0},
                                         {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}};
 
+// "pull +x" for a pull along an axis of the object frame.
+std::string PullName(const Eigen::Vector3d& direction) {
+  int axis = 0;
+  direction.cwiseAbs().maxCoeff(&axis);
+  return fmt::format("pull {}{}", direction[axis] < 0 ? '-' : '+', "xyz"[axis]);
+}
+
 bool IsHandGeom(const assets::SceneLayout& L, int g) {
   return std::find(L.hand_geoms.begin(), L.hand_geoms.end(), g) != L.hand_geoms.end();
 }
@@ -71,30 +78,35 @@ bool SelfCollision(const mjModel* m, const mjData* d, const assets::SceneLayout&
   return false;
 }
 
-// The joint targets that push the hand's near-contact points `depth` into the
-// object along its normal: the least-norm joint change meeting one row per
-// geom, n·(J Δq) = -(gap + depth), solved with a little damping.
-std::vector<double> SqueezeDelta(const SuccessProtocol& protocol,
-                                 const assets::CompiledScene& scene, const ObjectDistance& object,
-                                 mjData* d) {
+// One squeeze constraint: a hand point near the object, the object's outward
+// normal there (W), the gap (m, < 0 inside) and the row n·J over the hand's joints.
+struct SqueezeRow {
+  int geom = -1;
+  double gap = 0;
+  Eigen::VectorXd row;  // m per rad (or m per m) of each hand joint
+};
+
+// One row per near geom: penetrating geoms from MuJoCo's contacts (point and
+// normal), geoms within squeeze_contact_distance from FCL's nearest points.
+std::vector<SqueezeRow> SqueezeRows(const SuccessProtocol& protocol,
+                                    const assets::CompiledScene& scene,
+                                    const ObjectDistance& object, mjData* d) {
   const mjModel* m = scene.model.get();
   const assets::SceneLayout& L = scene.layout;
   const int n_joints = static_cast<int>(L.hand_joint_dof.size());
-  std::vector<Eigen::VectorXd> rows;
-  std::vector<double> targets;
+  std::vector<SqueezeRow> rows;
   std::vector<mjtNum> jacp(3 * m->nv);
-  auto add_row = [&](int body, const Eigen::Vector3d& p_W, const Eigen::Vector3d& n_W, double gap) {
-    mj_jac(m, d, jacp.data(), nullptr, p_W.data(), body);
-    Eigen::VectorXd row(n_joints);
+  auto add_row = [&](int geom, const Eigen::Vector3d& p_W, const Eigen::Vector3d& n_W, double gap) {
+    mj_jac(m, d, jacp.data(), nullptr, p_W.data(), m->geom_bodyid[geom]);
+    SqueezeRow r{geom, gap, Eigen::VectorXd(n_joints)};
     for (int j = 0; j < n_joints; ++j) {
       const int dof = L.hand_joint_dof[j];
-      row[j] = n_W.x() * jacp[dof] + n_W.y() * jacp[m->nv + dof] + n_W.z() * jacp[2 * m->nv + dof];
+      r.row[j] =
+          n_W.x() * jacp[dof] + n_W.y() * jacp[m->nv + dof] + n_W.z() * jacp[2 * m->nv + dof];
     }
-    if (row.norm() < 1e-9) return;  // the root's own geoms: no finger moves them
-    rows.push_back(row);
-    targets.push_back(-(gap + protocol.squeeze_depth));
+    if (r.row.norm() < 1e-9) return;  // the root's own geoms: no finger moves them
+    rows.push_back(std::move(r));
   };
-  // Penetrating geoms: MuJoCo's contacts give the point and normal.
   std::vector<bool> done(m->ngeom, false);
   for (int i = 0; i < d->ncon; ++i) {
     const mjContact& c = d->contact[i];
@@ -107,9 +119,8 @@ std::vector<double> SqueezeDelta(const SuccessProtocol& protocol,
     // The contact normal points from geom1 to geom2; we want object -> hand.
     Eigen::Vector3d n(c.frame[0], c.frame[1], c.frame[2]);
     if (!hand_first) n = -n;
-    add_row(m->geom_bodyid[hand_geom], Eigen::Vector3d(c.pos[0], c.pos[1], c.pos[2]), n, c.dist);
+    add_row(hand_geom, Eigen::Vector3d(c.pos[0], c.pos[1], c.pos[2]), n, c.dist);
   }
-  // Geoms near but clear of the object: FCL's nearest points.
   const Eigen::Isometry3d X_WO = ObjectPose(scene, d), X_OW = X_WO.inverse();
   for (int g : L.hand_geoms) {
     if (done[g]) continue;
@@ -117,17 +128,65 @@ std::vector<double> SqueezeDelta(const SuccessProtocol& protocol,
         object.GeomGap(m, d, g, X_OW, protocol.squeeze_contact_distance);
     if (!(gap.distance > 0 && gap.distance < protocol.squeeze_contact_distance)) continue;
     const Eigen::Vector3d n = X_WO.linear() * (gap.p_geom - gap.p_object).normalized();
-    add_row(m->geom_bodyid[g], X_WO * gap.p_geom, n, gap.distance);
+    add_row(g, X_WO * gap.p_geom, n, gap.distance);
+  }
+  return rows;
+}
+
+// The squeeze's change of each hand joint's target (SuccessProtocol::squeeze).
+std::vector<double> SqueezeDelta(const SuccessProtocol& protocol,
+                                 const assets::CompiledScene& scene, const ObjectDistance& object,
+                                 mjData* d) {
+  const mjModel* m = scene.model.get();
+  const assets::SceneLayout& L = scene.layout;
+  const int n_joints = static_cast<int>(L.hand_joint_dof.size());
+  std::vector<SqueezeRow> rows = SqueezeRows(protocol, scene, object, d);
+  const double cap = protocol.squeeze_max_joint_delta;
+  const double depth = protocol.squeeze_depth;
+  if (protocol.squeeze != "least-norm") {
+    // One row per link: its geom nearest the object (a link's several geoms
+    // would ask the same motion twice).
+    std::map<int, SqueezeRow> nearest;
+    for (SqueezeRow& r : rows) {
+      const int body = m->geom_bodyid[r.geom];
+      auto it = nearest.find(body);
+      if (it == nearest.end() || r.gap < it->second.gap) nearest[body] = std::move(r);
+    }
+    rows.clear();
+    for (auto& [body, r] : nearest) {
+      // A link that cannot reach its target within the cap cannot move toward the object.
+      if (cap > 0 && (r.gap + depth) > cap * r.row.norm()) continue;
+      rows.push_back(std::move(r));
+    }
+  }
+  Eigen::VectorXd dq = Eigen::VectorXd::Zero(n_joints);
+  if (!rows.empty() && protocol.squeeze == "force") {
+    for (const SqueezeRow& r : rows) {
+      // Close the gap first (the row's own least-norm motion), then press.
+      if (r.gap > 0) dq -= r.row * (r.gap / r.row.squaredNorm());
+      for (int j = 0; j < n_joints; ++j) {
+        const int a = L.hand_actuator[j];
+        const double kp = a >= 0 ? m->actuator_gainprm[a * mjNGAIN] : 0;
+        if (kp > 0) dq[j] -= r.row[j] * protocol.squeeze_force / kp;
+      }
+    }
+  } else if (!rows.empty()) {
+    Eigen::MatrixXd A(rows.size(), n_joints);
+    Eigen::VectorXd b(rows.size());
+    for (size_t r = 0; r < rows.size(); ++r) {
+      A.row(r) = rows[r].row;
+      b[r] = -(rows[r].gap + depth);
+    }
+    const Eigen::MatrixXd AAt = A * A.transpose();
+    const double damping = protocol.squeeze == "least-norm"
+                               ? 1e-6
+                               : protocol.squeeze_damping * AAt.trace() / AAt.rows();
+    dq = A.transpose() *
+         (AAt + damping * Eigen::MatrixXd::Identity(A.rows(), A.rows())).ldlt().solve(b);
   }
   std::vector<double> delta(n_joints, 0.0);
-  if (rows.empty()) return delta;
-  Eigen::MatrixXd A(rows.size(), n_joints);
-  for (size_t r = 0; r < rows.size(); ++r) A.row(r) = rows[r];
-  const Eigen::VectorXd b = Eigen::Map<const Eigen::VectorXd>(targets.data(), targets.size());
-  const Eigen::MatrixXd AAt =
-      A * A.transpose() + 1e-6 * Eigen::MatrixXd::Identity(A.rows(), A.rows());
-  const Eigen::VectorXd dq = A.transpose() * AAt.ldlt().solve(b);
-  for (int j = 0; j < n_joints; ++j) delta[j] = dq[j];
+  for (int j = 0; j < n_joints; ++j)
+    delta[j] = protocol.squeeze == "least-norm" || cap <= 0 ? dq[j] : std::clamp(dq[j], -cap, cap);
   return delta;
 }
 
@@ -288,6 +347,7 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
     p.name = name;
     p.version = 1;
     p.success_rule = "contact";
+    p.squeeze = "least-norm";
     p.settled_time = 0.2;  // as when its figures were measured
     return p;
   }
@@ -295,6 +355,8 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
     // DexGraspBench's fc_mocap evaluation (docs/protocols.md lists what
     // MuJoCo 2.2.2 makes us do differently).
     p.name = name;
+    p.version = 3;
+    p.squeeze = "least-norm";  // its grasps bring their own squeeze
     p.timestep = 0.004;
     p.object_mass_kg = 0.1;
     p.friction = 0.6;
@@ -332,7 +394,7 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
   }
   if (name == "postgrasp") {
     p.name = name;
-    p.version = 1;
+    p.version = 2;
     p.friction = 1.0;  // everyday objects, as jaw-lift-shake
     p.test_motion = "postgrasp";
     return p;
@@ -364,6 +426,8 @@ std::optional<std::pair<std::string, std::string>> ProtocolProblem(const Success
     return expected("motion_frame", "hand or world", p.motion_frame);
   if (!one_of(p.start_check, {"grasp", "pregrasp"}))
     return expected("start_check", "grasp or pregrasp", p.start_check);
+  if (!one_of(p.squeeze, {"bounded", "force", "least-norm"}))
+    return expected("squeeze", "bounded, force or least-norm", p.squeeze);
   if (!one_of(p.integrator, {"Euler", "RK4", "implicit"}))
     return expected("integrator", "Euler, RK4 or implicit", p.integrator);
   // Past these a trial cannot be simulated in a sane time, or at all: MuJoCo
@@ -510,6 +574,10 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   std::vector<double> q_grasp = grasp.grasp.q, q_squeeze(n_joints), q_pre(n_joints);
   if (grasp.squeeze) {
     q_squeeze = grasp.squeeze->q;
+    if (q_squeeze.size() == q_grasp.size()) {
+      result.squeeze_delta.resize(n_joints);
+      for (size_t j = 0; j < n_joints; ++j) result.squeeze_delta[j] = q_squeeze[j] - q_grasp[j];
+    }
   } else {
     result.squeeze_delta = SqueezeDelta(protocol, scene, object_distance, d);
     for (size_t j = 0; j < n_joints; ++j)
@@ -540,6 +608,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
       result.start_penetration > protocol.max_start_penetration) {
     result.verdict = GraspVerdict::kFailed;
     result.outcome = "penetrating_start";
+    result.failed_phase = "start";
     result.reason =
         fmt::format("the {} starts {:.1f} mm inside {} (limit {:.1f} mm)", protocol.start_check,
                     1e3 * result.start_penetration,
@@ -634,8 +703,10 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     }
     return diverged.empty();
   };
+  std::string phase;  // what the hand is doing: SuccessResult::failed_phase's names
   auto fail_simulation = [&](const std::string& while_doing) {
     result.verdict = GraspVerdict::kError;
+    result.failed_phase = phase;
     const bool full = diverged.find("FULL") != std::string::npos;
     if (diverged == "TIMEOUT") {
       result.outcome = "timeout";
@@ -669,6 +740,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
                 (squeeze.translation > protocol.max_translation || squeeze.rotation > max_rotation);
   };
   bool ok = true;
+  phase = start.X_WR.isApprox(X_WR_grasp, 1e-12) ? "closing" : "approach";
   for (int i = 1; ok && !moved_out && i <= approach_steps; ++i) {
     const double s = progress(i, approach_steps);
     set_mocap(start.X_WR, X_WR_grasp, s);
@@ -676,6 +748,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     ok = step();
     track_squeeze();
   }
+  if (!moved_out) phase = "squeeze";
   for (int i = 1; ok && !moved_out && i <= squeeze_steps; ++i) {
     const double s = progress(i, squeeze_steps);
     if (grasp.squeeze) set_mocap(X_WR_grasp, X_WR_squeeze, s);
@@ -688,6 +761,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     ok = step();
     track_squeeze();
   }
+  if (!moved_out && lift_steps > 0) phase = "lift";
   for (int i = 1; ok && !moved_out && i <= lift_steps; ++i) {
     Eigen::Isometry3d X_WR = X_WR_squeeze;
     X_WR.translation() += lift_offset(i * dt);
@@ -708,6 +782,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
   X_WR_test.translation() += lift_offset(lift_steps * dt);
   if (moved_out) {
     result.verdict = GraspVerdict::kFailed;
+    result.failed_phase = phase;
     const bool touching = HandObjectContacts(m, d, L) > 0;
     result.outcome = touching ? "moved" : "dropped";
     result.reason = fmt::format(
@@ -723,6 +798,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     // Each waypoint moves the wrist by its pose relative to the grasp and
     // the joints by its joints' change from the grasp's, from where the
     // squeeze left them.
+    phase = "postgrasp";
     PostgraspOutcome out;
     out.waypoints = static_cast<int>(grasp.postgrasp.size());
     const int waypoint_steps =
@@ -788,6 +864,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     out.fingers_at_end = FingersInContact(m, d, L);
     out.duration = d->time - t_start;
     result.verdict = out.grasp_held ? GraspVerdict::kHeld : GraspVerdict::kFailed;
+    if (!out.grasp_held) result.failed_phase = phase;
     result.outcome = out.grasp_held ? "held"
                                     : (extremes.translation > protocol.max_translation ||
                                                extremes.rotation > max_rotation
@@ -808,6 +885,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
                  : std::vector<Eigen::Vector3d>(std::begin(kDirections), std::end(kDirections));
   for (const Eigen::Vector3d& direction : directions) {
     squeezed.Restore(d);
+    phase = lift_shake ? "lift-shake" : PullName(direction);
     DirectionOutcome out;
     out.direction = direction;
     Extremes extremes = squeeze;
@@ -868,6 +946,7 @@ SuccessResult EvaluateSuccess(const SuccessProtocol& protocol, const assets::Com
     result.directions.push_back(out);
     if (!out.held) {
       result.verdict = GraspVerdict::kFailed;
+      result.failed_phase = phase;
       result.outcome = !out.contact_at_end      ? "dropped"
                        : rule.pose && !in_bound ? "moved"
                                                 : "slipped";

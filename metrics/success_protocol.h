@@ -17,7 +17,7 @@ namespace gd::metrics {
 
 // A simulated success test: a named, versioned preset whose every parameter
 // is here (and so in the run's config.resolved.yaml). Presets:
-//  - "dexgraspnet" (version 3; after DexGraspNet's Isaac validator, with a
+//  - "dexgraspnet" (version 4; after DexGraspNet's Isaac validator, with a
 //    motion bound): the fingers are squeezed toward the object from the grasp
 //    pose, then each of six tests pulls the object with its weight along ±x,
 //    ±y, ±z of the object frame; a test passes when hand and object still
@@ -36,7 +36,7 @@ namespace gd::metrics {
 //    lifts the object 10 cm and shakes it ±2 cm along x, then along y, at 2 Hz;
 //    passes when the object still touches both pads at the end (it stays
 //    between them) and stayed within the motion bound.
-//  - "postgrasp" (version 1, for manipulation tasks): the fingers close and
+//  - "postgrasp" (version 2, for manipulation tasks): the fingers close and
 //    squeeze as in "dexgraspnet", under gravity on a support, then the hand
 //    follows the plan's post-grasp waypoints (GraspToTest::postgrasp). The
 //    grasp stage passes when, once the wrist has travelled
@@ -53,7 +53,7 @@ namespace gd::metrics {
 // lift_time) before the pulls.
 struct SuccessProtocol {
   std::string name = "dexgraspnet";
-  int version = 3;
+  int version = 4;
 
   // Physics. The object's mass is object_mass_kg when > 0, else density × volume.
   double timestep = 0.002;              // s
@@ -86,9 +86,32 @@ struct SuccessProtocol {
   // (DexGraspBench: 10 targets of 10 steps for pre-grasp → grasp and for
   // grasp → squeeze).
   int interpolation_targets = 0;
+  // The protocol's squeeze, for a grasp that brings none (GraspToTest::squeeze).
+  // Rows: one per hand link within squeeze_contact_distance of the object
+  // (its geom nearest it), each the object's outward normal n (W) times the
+  // link point's Jacobian J over the hand's joints; a link whose row could
+  // not move it squeeze_depth past its gap within squeeze_max_joint_delta
+  // cannot move toward the object and gets no row.
+  //  - "force" (dexgraspnet version 4, jaw-lift-shake 4, postgrasp 2): each
+  //    link closes its gap (its row's own least-norm motion), then presses
+  //    with squeeze_force along -n, realised as joint targets Δq = Jᵀ(-n f)/kp
+  //    with the hand's position gains kp; every joint's change clamped to
+  //    ±squeeze_max_joint_delta.
+  //  - "bounded": the rows' targets n·(J Δq) = -(gap + squeeze_depth) solved
+  //    Levenberg–Marquardt style, damping squeeze_damping × the rows' mean
+  //    squared norm, clamped as above.
+  //  - "least-norm" (dexgraspnet-isaac, dexgraspbench; dexgraspnet up to
+  //    version 3): one row per near geom, no reach test, the least-norm
+  //    solve of the targets with damping 1e-6, unbounded: on the DexGraspNet
+  //    sample it asks a median largest change of 2.6 rad.
+  // scripts/squeeze_sweep.sh measured the choice (docs/protocols.md).
+  std::string squeeze = "force";
   double squeeze_depth =
       0.01;  // m: contact points pushed this far into the object along its normal
   double squeeze_contact_distance = 0.005;  // m: links nearer than this to the object are squeezed
+  double squeeze_max_joint_delta = 0.3;     // rad (m for slides); 0: no cap
+  double squeeze_damping = 0.1;             // "bounded": relative to the rows' mean squared norm
+  double squeeze_force = 0.25;              // N per link, squeeze "force"
   double squeeze_time = 0.1;                // s, grasp → squeeze targets
   double settle_time = 0.3;                 // s, holding the squeeze before the pull begins
 
@@ -179,8 +202,12 @@ struct SuccessProtocol {
     f("pregrasp_open_fraction", pregrasp_open_fraction);
     f("approach_time", approach_time);
     f("interpolation_targets", interpolation_targets);
+    f("squeeze", squeeze);
     f("squeeze_depth", squeeze_depth);
     f("squeeze_contact_distance", squeeze_contact_distance);
+    f("squeeze_max_joint_delta", squeeze_max_joint_delta);
+    f("squeeze_damping", squeeze_damping);
+    f("squeeze_force", squeeze_force);
     f("squeeze_time", squeeze_time);
     f("settle_time", settle_time);
     f("test_motion", test_motion);
@@ -306,7 +333,15 @@ struct SuccessResult {
   // (SceneLayout::object_geoms order), the hand geoms within
   // part_contact_distance of it at the grasp pose.
   std::vector<int> contacts_per_piece;
-  std::vector<double> squeeze_delta;  // rad, the squeeze added to each hand joint
+  // rad (m for slides): the change of each hand joint's target the squeeze
+  // commanded, the protocol's or the grasp's own (HandModel::joints order).
+  std::vector<double> squeeze_delta;
+  // Where a failed grasp failed: "start" (penetrating), "approach" (the wrist
+  // moving from the pre-grasp), "closing" (the fingers closing at the grasp
+  // pose), "squeeze" (the squeeze and the hold after it), "lift", the pull's
+  // axis ("pull +x", ... in the object frame), "lift-shake", "postgrasp";
+  // "" when held or not simulated.
+  std::string failed_phase;
   int64_t steps = 0;
   double sim_seconds = 0;   // wall time of the simulated phase
   double step_seconds = 0;  // of which inside mj_step: the baseline for the harness's overhead

@@ -14,6 +14,7 @@
 #include "results/agreement.h"
 #include "results/clustered.h"
 #include "results/error.h"
+#include "results/tables.h"
 
 namespace gd::results {
 namespace {
@@ -288,6 +289,77 @@ nlohmann::ordered_json Summarize(const std::vector<TrialRecord>& records, const 
     summary["rows"].push_back(Row(group_by, key, trials, by_trial));
   }
   return summary;
+}
+
+nlohmann::ordered_json FailedPhases(const std::vector<TrialRecord>& records,
+                                    const std::vector<std::string>& group_by) {
+  const std::vector<std::string TrialRecord::*> members = ResolveGroupBy(group_by);
+  std::map<std::vector<std::string>, std::map<std::string, int>> groups;
+  std::map<std::vector<std::string>, int> sizes;
+  for (const TrialRecord& r : records) {
+    std::vector<std::string> key;
+    for (auto member : members) key.push_back(r.*member);
+    std::string phase;
+    if (r.status == TrialStatus::kSuccess) {
+      phase = "held";
+    } else if (r.status == TrialStatus::kError) {
+      phase = "error";
+    } else {
+      const Json details = r.details_json.empty()
+                               ? Json::object()
+                               : Json::parse(r.details_json, nullptr, /*allow_exceptions=*/false);
+      const bool simulated = details.is_object() && details.contains("squeeze_delta");
+      if (details.is_object() && details.contains("failed_phase") &&
+          details["failed_phase"].is_string() &&
+          !details["failed_phase"].get<std::string>().empty())
+        phase = details["failed_phase"].get<std::string>();
+      else
+        phase = simulated ? "unknown" : "not simulated";
+    }
+    ++groups[key][phase];
+    ++sizes[key];
+  }
+  Json out = Json::array();
+  for (const auto& [key, phases] : groups) {
+    Json row = Json::object();
+    for (size_t i = 0; i < group_by.size(); ++i) row[group_by[i]] = key[i];
+    row["n"] = sizes[key];
+    row["phases"] = phases;
+    out.push_back(row);
+  }
+  return out;
+}
+
+std::string FormatFailedPhases(const nlohmann::ordered_json& phases,
+                               const std::vector<std::string>& group_by) {
+  // The protocol's order; any other name after these, alphabetically.
+  std::vector<std::string> order = {
+      "held",    "not simulated", "start",     "approach", "closing", "squeeze",
+      "lift",    "pull -z",       "pull +z",   "pull +x",  "pull -x", "pull +y",
+      "pull -y", "lift-shake",    "postgrasp", "unknown",  "error"};
+  std::set<std::string> seen;
+  for (const Json& row : phases)
+    for (const auto& [phase, count] : row["phases"].items()) seen.insert(phase);
+  std::vector<std::string> columns;
+  for (const std::string& phase : order)
+    if (seen.erase(phase)) columns.push_back(phase);
+  columns.insert(columns.end(), seen.begin(), seen.end());
+  std::string header = "|", rule = "|";
+  for (const std::string& key : group_by) header += " " + key + " |", rule += " :--- |";
+  header += " n |", rule += " ---: |";
+  for (const std::string& phase : columns) header += " " + phase + " |", rule += " ---: |";
+  std::string out = header + "\n" + rule + "\n";
+  for (const Json& row : phases) {
+    out += "|";
+    for (const std::string& key : group_by) {
+      out += " " + EscapeMarkdown(row[key].get<std::string>()) + " |";
+    }
+    out += " " + std::to_string(row["n"].get<int>()) + " |";
+    for (const std::string& phase : columns)
+      out += " " + std::to_string(row["phases"].value(phase, 0)) + " |";
+    out += "\n";
+  }
+  return out;
 }
 
 std::string ClusterOf(const TrialRecord& record) { return record.object + "|" + record.task; }

@@ -83,6 +83,22 @@ nlohmann::ordered_json Summarize(const std::vector<TrialRecord>& records, const 
                                  const std::vector<std::string>& group_by = DefaultGroupBy(),
                                  const std::vector<Rating>& ratings = {});
 
+// Where each group's trials ended, for `gdbench report --outcomes`:
+//   [{<group_by keys>, "n": N, "phases": {phase: count}}, ...]
+// sorted as Summarize's rows. A trial counts under "held" when it succeeded,
+// under "error" when in error, else under its details' failed_phase
+// (metrics::SuccessResult::failed_phase: start, approach, closing, squeeze,
+// lift, pull ±x/±y/±z, lift-shake, postgrasp); "not simulated" when the
+// method gave no grasp or the benchmark scored it by labels (no squeeze in
+// its details), "unknown" when a simulated trial's details predate the field.
+nlohmann::ordered_json FailedPhases(const std::vector<TrialRecord>& records,
+                                    const std::vector<std::string>& group_by = DefaultGroupBy());
+
+// FailedPhases as a Markdown table: the group's keys, n, then one column per
+// phase in the order of the protocol (columns no trial reached left out).
+std::string FormatFailedPhases(const nlohmann::ordered_json& phases,
+                               const std::vector<std::string>& group_by = DefaultGroupBy());
+
 // A trial's independent unit: "<object>|<task>" (the object alone for a
 // dataset's grasps, which have no task). Seeds, hands and variants of one
 // (object, task) pair are not independent evidence.

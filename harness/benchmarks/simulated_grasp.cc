@@ -119,6 +119,7 @@ metrics::SuccessResult ScoreBySimulation(const ScoreRequest& request, TrialEnv& 
   details["contacts_per_link"] = result.contacts_per_link;
   details["contacts_per_piece"] = result.contacts_per_piece;
   details["squeeze_delta"] = result.squeeze_delta;
+  details["failed_phase"] = result.failed_phase;
   details["motion"] = MotionJson(env.protocol(), result);
   // [render hook 2/2] views of the trial; a failure is a warning in details
   if (env.rendering()) {

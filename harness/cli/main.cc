@@ -616,6 +616,10 @@ int main(int argc, char** argv) {
                    "sources), manipulation (Table IV: stage counts per task)")
       ->check(CLI::IsMember({"taskgrasp", "dex", "ablation", "generators", "manipulation"}));
   report->add_flag("--n", layout_n, "With --layout: each cell's trial count");
+  bool report_outcomes = false;
+  report->add_flag("--outcomes", report_outcomes,
+                   "Also print where each row's trials ended: held, or the phase a failed grasp "
+                   "failed in (start, approach, closing, squeeze, lift, the pull's axis, ...)");
   std::vector<std::string> layout_figures;
   report->add_option("--figure", layout_figures,
                      "With --layout ablation or generators: also draw the grouped-bar figure "
@@ -1076,6 +1080,15 @@ int main(int argc, char** argv) {
                                             : gd::results::SummarizeRun(report_dir, group_by);
       std::cout << gd::results::FormatTable(summary, gd::results::ParseTableFormat(format),
                                             ColumnsOf(columns));
+      if (report_outcomes) {
+        const std::vector<std::string>& keys =
+            group_by.empty() ? gd::results::DefaultGroupBy() : group_by;
+        std::cout << "\nWhere the trials ended:\n\n"
+                  << gd::results::FormatFailedPhases(
+                         gd::results::FailedPhases(gd::results::OpenRun(report_dir).LoadAll(),
+                                                   keys),
+                         keys);
+      }
       if (format == "md") {
         const std::string ablation = gd::results::FormatPairedTable(
             gd::results::ComparePairedVariants(gd::results::OpenRun(report_dir).LoadAll()));

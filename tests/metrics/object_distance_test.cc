@@ -117,6 +117,38 @@ bool FaceHolds(const gd::assets::TriangleMesh& mesh, int f, int axis, double val
   return (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
 }
 
+// The nearest points are both in O, for geoms placed and turned in W and an
+// object frame that is not W: a sphere 2 cm off the cube's +y face, in a body
+// turned 180° about x (FCL reports its point in the sphere's own frame), and a
+// box 1 cm under the -z face, turned 90° about z.
+TEST(ObjectDistanceTest, GapPointsAreInTheObjectFrame) {
+  gd::assets::InstallMujocoHandlers();
+  const char* xml = R"(<mujoco><worldbody>
+      <body pos="1.5 1.57 0.5" quat="0 1 0 0">
+        <geom name="sphere" type="sphere" size="0.05"/>
+      </body>
+      <body pos="1.4 0.6 -0.03" quat="0.7071068 0 0 0.7071068">
+        <geom name="box" type="box" size="0.02 0.02 0.02"/>
+      </body>
+    </worldbody></mujoco>)";
+  gd::assets::ModelPtr m = gd::assets::CompileMjcf(xml, {}, "inline");
+  gd::assets::DataPtr d(mj_makeData(m.get()));
+  mj_kinematics(m.get(), d.get());
+  const gd::metrics::ObjectDistance distance({BoxMesh({0, 0, 0}, {1, 1, 1})});
+  Eigen::Isometry3d X_OW = Eigen::Isometry3d::Identity();
+  X_OW.translation() << -1, 0, 0;  // the object sits at x = 1 in W
+  const auto sphere = distance.GeomGap(m.get(), d.get(), 0, X_OW);
+  EXPECT_NEAR(sphere.distance, 0.52, 1e-6);
+  EXPECT_NEAR((sphere.p_object - Eigen::Vector3d(0.5, 1, 0.5)).norm(), 0, 1e-6);
+  EXPECT_NEAR((sphere.p_geom - Eigen::Vector3d(0.5, 1.52, 0.5)).norm(), 0, 1e-6);
+  const auto box = distance.GeomGap(m.get(), d.get(), 1, X_OW);
+  EXPECT_NEAR(box.distance, 0.01, 1e-6);
+  EXPECT_NEAR(box.p_object.z(), 0, 1e-6);
+  EXPECT_NEAR(box.p_geom.z(), -0.01, 1e-6);
+  EXPECT_NEAR(box.p_geom.x(), box.p_object.x(), 1e-6);
+  EXPECT_NEAR(box.p_geom.y(), box.p_object.y(), 1e-6);
+}
+
 TEST(ObjectDistanceTest, ContactsPerFaceNameTheNearestTriangle) {
   gd::assets::InstallMujocoHandlers();
   // The unit cube in two pieces split at x = 0.5. A sphere 2 cm above the

@@ -283,6 +283,113 @@ TEST(SuccessProtocolTest, RunningOverTheTimeLimitIsAnError) {
   EXPECT_EQ(result.outcome, "timeout");
 }
 
+// Two fingers near a 4 cm cube, each with a known Jacobian row: a slide
+// aimed straight at the cube's -y face (n·J = -1 m/m, 2 mm gap) and a hinge
+// whose tip, 1 mm above the top face, swings almost along it (n·J = 1 mm per
+// rad): a link that cannot move toward the object. The rows are worked out
+// here by hand, not by the protocol's own code.
+class TwoFingerSqueeze : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::make_unique<gd::testing::ScratchDir>("two_finger_squeeze");
+    const auto file = dir_->path() / "two_finger.xml";
+    gd::testing::WriteFile(file, R"(<mujoco model="two_finger">
+  <compiler angle="radian" autolimits="true"/>
+  <worldbody>
+    <body name="palm">
+      <geom name="palm" type="box" size="0.01 0.01 0.01" pos="0 0 0.3"/>
+      <body name="slider" pos="0 -0.027 0">
+        <joint name="slide" type="slide" axis="0 1 0" range="-0.05 0.05"/>
+        <geom name="slide_tip" type="sphere" size="0.005"/>
+      </body>
+      <body name="swinger" pos="0.1 0 0.025">
+        <joint name="hinge" type="hinge" axis="0 0.01 1" range="-20 20"/>
+        <geom name="swing_tip" type="sphere" size="0.004" pos="-0.1 0 0"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+)");
+    hand_ = gd::assets::LoadHand(file.string());
+  }
+
+  gd::metrics::SuccessResult Squeeze(const std::string& squeeze, double force = 2.0) {
+    gd::metrics::SuccessProtocol protocol = gd::metrics::SuccessProtocolPreset("dexgraspnet");
+    protocol.squeeze = squeeze;
+    protocol.squeeze_force = force;
+    protocol.test_time = 0.01;
+    protocol.settle_time = 0;
+    gd::assets::SceneObject object;
+    object.pieces = {
+        gd::testing::BoxMesh(Eigen::Vector3d::Constant(-0.02), Eigen::Vector3d::Constant(0.02))};
+    gd::metrics::ApplyToObject(protocol, object);
+    const auto scene = gd::assets::CompileScene(
+        hand_, object, gd::metrics::SceneOptionsFor(protocol, hand_.control));
+    const gd::metrics::ObjectDistance distance(object.pieces);
+    gd::assets::DataPtr d(mj_makeData(scene->model.get()));
+    return gd::metrics::EvaluateSuccess(protocol, *scene, hand_, {{{}, {0.0, 0.0}}, std::nullopt},
+                                        distance, d.get());
+  }
+
+  std::unique_ptr<gd::testing::ScratchDir> dir_;
+  gd::assets::HandModel hand_;
+};
+
+TEST_F(TwoFingerSqueeze, TheBoundedSqueezeLeavesOutALinkThatCannotReachAndDampsTheRest) {
+  ASSERT_EQ(hand_.joints.size(), 2u);
+  const auto bounded = Squeeze("bounded");
+  ASSERT_EQ(bounded.squeeze_delta.size(), 2u) << bounded.reason;
+  // One row left, |row| = 1: Δq = (gap + depth) / (1 + damping).
+  EXPECT_NEAR(bounded.squeeze_delta[0], (0.002 + 0.01) / 1.1, 1e-6);
+  EXPECT_EQ(bounded.squeeze_delta[1], 0.0);
+  // Today's least-norm solve meets the swinging tip's row too: about 11 mm
+  // at 1 mm per rad, the kind of change that flings objects.
+  const auto least_norm = Squeeze("least-norm");
+  ASSERT_EQ(least_norm.squeeze_delta.size(), 2u);
+  EXPECT_NEAR(least_norm.squeeze_delta[0], 0.012, 1e-5);
+  EXPECT_GT(std::abs(least_norm.squeeze_delta[1]), 5.0);
+  // A force target: close the 2 mm gap, then press with f through kp = 5 N/m.
+  const auto force = Squeeze("force", 0.01);
+  ASSERT_EQ(force.squeeze_delta.size(), 2u);
+  EXPECT_NEAR(force.squeeze_delta[0], 0.002 + 0.01 / 5.0, 1e-6);
+  EXPECT_EQ(force.squeeze_delta[1], 0.0);
+  // Past the cap every joint's change stops at it (2 N / 5 N/m = 0.4 m).
+  EXPECT_DOUBLE_EQ(Squeeze("force", 2.0).squeeze_delta[0], 0.3);
+}
+
+TEST(SuccessProtocolTest, TheSqueezeIsAPresetFieldAndUnknownOnesAreRefused) {
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet").squeeze, "force");
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet").version, 4);
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("jaw-lift-shake").squeeze, "force");
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("postgrasp").squeeze, "force");
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet-isaac").squeeze, "least-norm");
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspbench").squeeze, "least-norm");
+  gd::metrics::SuccessProtocol protocol;
+  protocol.squeeze = "gentle";
+  const auto problem = gd::metrics::ProtocolProblem(protocol);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ(problem->first, "squeeze");
+  EXPECT_NE(problem->second.find("bounded, force or least-norm"), std::string::npos);
+}
+
+TEST(SuccessProtocolTest, FailedGraspsNameThePhaseTheyFailedIn) {
+  AllegroAndCube s;
+  EXPECT_EQ(s.Evaluate(s.Far()).failed_phase, "pull -z");  // the first pull: nothing holds it
+  gd::assets::HandState inside = s.Far();
+  inside.X_WR.translation() << 0, 0, 0;
+  EXPECT_EQ(s.Evaluate(inside).failed_phase, "start");
+  // On a table, the hand lifts without the object: it leaves in the lift.
+  gd::assets::SceneOptions options = gd::metrics::SceneOptionsFor(s.protocol, s.hand.control);
+  options.support_z = -0.03;
+  const auto scene = gd::assets::CompileScene(s.hand, s.object, options);
+  gd::assets::DataPtr d(mj_makeData(scene->model.get()));
+  gd::assets::HandState far = s.Far();
+  far.X_WR.translation().z() = 0.3;
+  const auto lifted = gd::metrics::EvaluateSuccess(s.protocol, *scene, s.hand, {far, std::nullopt},
+                                                   *s.distance, d.get());
+  EXPECT_EQ(lifted.failed_phase, "lift") << lifted.reason;
+}
+
 TEST(PartIdentificationTest, MajorityOfContactsOnThePart) {
   const std::vector<std::string> labels = {"body", "body", "handle", "handle"};
   EXPECT_EQ(gd::metrics::PartIdentification({0, 0, 3, 1}, labels, "handle"), 1.0);

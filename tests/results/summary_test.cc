@@ -259,3 +259,49 @@ TEST(Summarize, WithoutTimingsDropsOnlySecondsPerTrial) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(FailedPhases, CountsEachTrialWhereItEnded) {
+  auto trial = [](const std::string& id, const std::string& hand, TrialStatus status,
+                  const std::string& details) {
+    TrialRecord r;
+    r.trial_id = id;
+    r.benchmark = "mini";
+    r.hand = hand;
+    r.method = "m";
+    r.status = status;
+    r.details_json = details;
+    return r;
+  };
+  const std::vector<TrialRecord> records = {
+      trial("a", "allegro", TrialStatus::kSuccess, R"({"squeeze_delta":[],"failed_phase":""})"),
+      trial("b", "allegro", TrialStatus::kFailed,
+            R"({"squeeze_delta":[0.1],"failed_phase":"squeeze"})"),
+      trial("c", "allegro", TrialStatus::kFailed,
+            R"({"squeeze_delta":[0.1],"failed_phase":"pull +x"})"),
+      trial("d", "allegro", TrialStatus::kFailed,
+            R"({"squeeze_delta":[0.1],"failed_phase":"squeeze"})"),
+      trial("e", "allegro", TrialStatus::kFailed, R"({"planner":"no plan"})"),
+      trial("f", "shadow", TrialStatus::kError, ""),
+      trial("g", "shadow", TrialStatus::kFailed, R"({"squeeze_delta":[]})")};
+  const std::vector<std::string> keys = {"hand", "method"};
+  const auto phases = gd::results::FailedPhases(records, keys);
+  ASSERT_EQ(phases.size(), 2u);
+  EXPECT_EQ(phases[0]["hand"], "allegro");
+  EXPECT_EQ(phases[0]["n"], 5);
+  EXPECT_EQ(phases[0]["phases"]["held"], 1);
+  EXPECT_EQ(phases[0]["phases"]["squeeze"], 2);
+  EXPECT_EQ(phases[0]["phases"]["pull +x"], 1);
+  EXPECT_EQ(phases[0]["phases"]["not simulated"], 1);
+  EXPECT_EQ(phases[1]["phases"]["error"], 1);
+  EXPECT_EQ(phases[1]["phases"]["unknown"], 1);
+  // Columns in the protocol's order, each reached by some trial.
+  EXPECT_EQ(gd::results::FormatFailedPhases(phases, keys),
+            "| hand | method | n | held | not simulated | squeeze | pull +x | unknown | error |\n"
+            "| :--- | :--- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n"
+            "| allegro | m | 5 | 1 | 1 | 2 | 1 | 0 | 0 |\n"
+            "| shadow | m | 2 | 0 | 0 | 0 | 0 | 1 | 1 |\n");
+}
+
+}  // namespace
