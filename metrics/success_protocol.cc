@@ -394,7 +394,10 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
   }
   if (name == "postgrasp") {
     p.name = name;
-    p.version = 2;
+    p.version = 1;
+    // A 0.25 N press does not carry a lifted bottle (ManipulationBenchmark's
+    // Shadow bottle drops): the weight-bearing squeeze is still to be chosen.
+    p.squeeze = "least-norm";
     p.friction = 1.0;  // everyday objects, as jaw-lift-shake
     p.test_motion = "postgrasp";
     return p;

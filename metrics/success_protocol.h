@@ -36,8 +36,9 @@ namespace gd::metrics {
 //    lifts the object 10 cm and shakes it ±2 cm along x, then along y, at 2 Hz;
 //    passes when the object still touches both pads at the end (it stays
 //    between them) and stayed within the motion bound.
-//  - "postgrasp" (version 2, for manipulation tasks): the fingers close and
-//    squeeze as in "dexgraspnet", under gravity on a support, then the hand
+//  - "postgrasp" (version 1, for manipulation tasks): the fingers close and
+//    squeeze as in "dexgraspnet" (with
+//    the least-norm squeeze), under gravity on a support, then the hand
 //    follows the plan's post-grasp waypoints (GraspToTest::postgrasp). The
 //    grasp stage passes when, once the wrist has travelled
 //    grasp_check_distance along them, the object still touches the hand and
@@ -92,7 +93,7 @@ struct SuccessProtocol {
   // link point's Jacobian J over the hand's joints; a link whose row could
   // not move it squeeze_depth past its gap within squeeze_max_joint_delta
   // cannot move toward the object and gets no row.
-  //  - "force" (dexgraspnet version 4, jaw-lift-shake 4, postgrasp 2): each
+  //  - "force" (dexgraspnet version 4, jaw-lift-shake 4): each
   //    link closes its gap (its row's own least-norm motion), then presses
   //    with squeeze_force along -n, realised as joint targets Δq = Jᵀ(-n f)/kp
   //    with the hand's position gains kp; every joint's change clamped to
@@ -100,7 +101,7 @@ struct SuccessProtocol {
   //  - "bounded": the rows' targets n·(J Δq) = -(gap + squeeze_depth) solved
   //    Levenberg–Marquardt style, damping squeeze_damping × the rows' mean
   //    squared norm, clamped as above.
-  //  - "least-norm" (dexgraspnet-isaac, dexgraspbench; dexgraspnet up to
+  //  - "least-norm" (dexgraspnet-isaac, dexgraspbench, postgrasp; dexgraspnet up to
   //    version 3): one row per near geom, no reach test, the least-norm
   //    solve of the targets with damping 1e-6, unbounded: on the DexGraspNet
   //    sample it asks a median largest change of 2.6 rad.

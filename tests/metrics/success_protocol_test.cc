@@ -361,7 +361,7 @@ TEST(SuccessProtocolTest, TheSqueezeIsAPresetFieldAndUnknownOnesAreRefused) {
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet").squeeze, "force");
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet").version, 4);
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("jaw-lift-shake").squeeze, "force");
-  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("postgrasp").squeeze, "force");
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("postgrasp").squeeze, "least-norm");
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet-isaac").squeeze, "least-norm");
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspbench").squeeze, "least-norm");
   gd::metrics::SuccessProtocol protocol;
