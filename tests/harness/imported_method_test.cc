@@ -94,12 +94,14 @@ protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
 TEST(ImportedMethod, GraspsThroughDexDiffusersFormatGiveTheSameResults) {
   GD_REQUIRE_NUMPY();
   gd::testing::ScratchDir dir("imported-dexdiffuser");
-  // The suite's own name for the hand, which the converted lines use.
+  // The suite's own name for the hand, which the converted lines use. The
+  // least-norm squeeze: under version 4's none of the heuristic's mini
+  // Allegro grasps holds, and a comparison of no successes proves little.
   const std::string base = R"(suite: dexdiffuser-test
 benchmarks:
   - {name: mini, split: mini}
 hands: [{name: dexdiffuser-allegro, source: allegro}]
-protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
+protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1, squeeze: least-norm}
 )";
   const fs::path heuristic =
       RunInto(base + "methods: [heuristic-palm-facing]\n", dir.path(), "heuristic");
