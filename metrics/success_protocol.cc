@@ -117,8 +117,11 @@ std::vector<SqueezeRow> SqueezeRows(const SuccessProtocol& protocol,
       continue;
     done[hand_geom] = true;
     // The contact normal points from geom1 to geom2; we want object -> hand.
+    // Up to dexgraspnet version 3 the sign was the other way round, which
+    // pulled touching links out of the object (TwoFingerSqueeze test):
+    // "least-norm" keeps that, so that the presets that use it do not move.
     Eigen::Vector3d n(c.frame[0], c.frame[1], c.frame[2]);
-    if (!hand_first) n = -n;
+    if (hand_first != (protocol.squeeze == "least-norm")) n = -n;
     add_row(hand_geom, Eigen::Vector3d(c.pos[0], c.pos[1], c.pos[2]), n, c.dist);
   }
   const Eigen::Isometry3d X_WO = ObjectPose(scene, d), X_OW = X_WO.inverse();
@@ -386,6 +389,11 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
   }
   if (name == "jaw-lift-shake") {
     p.name = name;
+    p.version = 3;
+    // The force squeeze's rows do not see a coupled linkage (the 2F-85's
+    // followers move through equalities, not the driver's Jacobian), so
+    // the jaw would not press: JawPhysicsTest's mug handle drops.
+    p.squeeze = "least-norm";
     p.friction = 1.0;  // rubber pads on everyday objects
     p.test_motion = "lift-shake";
     p.success_rule = "fingers+pose";
@@ -395,8 +403,8 @@ SuccessProtocol SuccessProtocolPreset(const std::string& name) {
   if (name == "postgrasp") {
     p.name = name;
     p.version = 1;
-    // A 0.25 N press does not carry a lifted bottle (ManipulationBenchmark's
-    // Shadow bottle drops): the weight-bearing squeeze is still to be chosen.
+    // The force squeeze does not carry the manipulation tests' lifted bottle
+    // (ManipulationBenchmark): a press scaled to the weight is still to be chosen.
     p.squeeze = "least-norm";
     p.friction = 1.0;  // everyday objects, as jaw-lift-shake
     p.test_motion = "postgrasp";

@@ -93,7 +93,7 @@ struct SuccessProtocol {
   // link point's Jacobian J over the hand's joints; a link whose row could
   // not move it squeeze_depth past its gap within squeeze_max_joint_delta
   // cannot move toward the object and gets no row.
-  //  - "force" (dexgraspnet version 4, jaw-lift-shake 4): each
+  //  - "force" (dexgraspnet version 4): each
   //    link closes its gap (its row's own least-norm motion), then presses
   //    with squeeze_force along -n, realised as joint targets Δq = Jᵀ(-n f)/kp
   //    with the hand's position gains kp; every joint's change clamped to
@@ -101,10 +101,12 @@ struct SuccessProtocol {
   //  - "bounded": the rows' targets n·(J Δq) = -(gap + squeeze_depth) solved
   //    Levenberg–Marquardt style, damping squeeze_damping × the rows' mean
   //    squared norm, clamped as above.
-  //  - "least-norm" (dexgraspnet-isaac, dexgraspbench, postgrasp; dexgraspnet up to
+  //  - "least-norm" (dexgraspnet-isaac, dexgraspbench, jaw-lift-shake, postgrasp; dexgraspnet up to
   //    version 3): one row per near geom, no reach test, the least-norm
   //    solve of the targets with damping 1e-6, unbounded: on the DexGraspNet
-  //    sample it asks a median largest change of 2.6 rad.
+  //    sample it asks a median largest change of 2.6 rad; and, as up to
+  //    version 3, its rows of links already touching point out of the
+  //    object (a sign error kept so these presets do not move).
   // scripts/squeeze_sweep.sh measured the choice (docs/protocols.md).
   std::string squeeze = "force";
   double squeeze_depth =
@@ -112,7 +114,7 @@ struct SuccessProtocol {
   double squeeze_contact_distance = 0.005;  // m: links nearer than this to the object are squeezed
   double squeeze_max_joint_delta = 0.3;     // rad (m for slides); 0: no cap
   double squeeze_damping = 0.1;             // "bounded": relative to the rows' mean squared norm
-  double squeeze_force = 0.25;              // N per link, squeeze "force"
+  double squeeze_force = 2.0;               // N per link, squeeze "force"
   double squeeze_time = 0.1;                // s, grasp → squeeze targets
   double settle_time = 0.3;                 // s, holding the squeeze before the pull begins
 

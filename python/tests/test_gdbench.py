@@ -112,7 +112,10 @@ class Evaluation(unittest.TestCase):
 
     def test_4x4_and_7_vector_poses_and_strided_arrays_agree(self):
         run = gdbench.Run(EvalRun.path())
-        trials = [t for t in run.trials() if t["object"].startswith("core-mug")][:4]
+        mugs = [t for t in run.trials() if t["object"].startswith("core-mug")]
+        # One object at one scale: DexGraspNet's records of an object differ in scale.
+        trials = [t for t in mugs if t["details"]["scale"] == mugs[0]["details"]["scale"]][:4]
+        self.assertGreaterEqual(len(trials), 2)
         hand = dgn_hand()
         obj = gdbench.Object(os.path.join(SAMPLE, "meshdata", trials[0]["object"]),
                              scale=trials[0]["details"]["scale"])

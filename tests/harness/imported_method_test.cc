@@ -101,7 +101,7 @@ TEST(ImportedMethod, GraspsThroughDexDiffusersFormatGiveTheSameResults) {
 benchmarks:
   - {name: mini, split: mini}
 hands: [{name: dexdiffuser-allegro, source: allegro}]
-protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1, squeeze: least-norm}
+protocol: {name: dexgraspnet, test_time: 0.3, settle_time: 0.1}
 )";
   const fs::path heuristic =
       RunInto(base + "methods: [heuristic-palm-facing]\n", dir.path(), "heuristic");

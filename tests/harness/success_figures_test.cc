@@ -55,12 +55,11 @@ TEST(SuccessFiguresTest, ReleasedGraspsHoldAndDisplacedOnesDoNot) {
   EXPECT_GE(Rate(isaac, "full all"), 0.60);
   EXPECT_LE(Rate(isaac, "palm-3cm-back all"), 0.15);
   // Bounded motion (5 cm, 15° from the grasp as given, the squeeze
-  // included) is far stricter: the squeeze shoves and turns most released
-  // grasps' objects past it (docs/protocols.md), and it still ranks the
-  // released grasps above the displaced ones.
+  // included): with version 4's squeeze most released grasps still hold and
+  // the displaced ones do not (version 3's squeeze flung them: 8 %).
   auto bounded = Figures("dexgraspnet", dir.path() / "bounded");
-  EXPECT_LT(Rate(bounded, "full all"), 0.5 * Rate(isaac, "full all"));
-  EXPECT_GT(Rate(bounded, "full all"), Rate(bounded, "palm-3cm-back all"));
+  EXPECT_GE(Rate(bounded, "full all"), 0.5);
+  EXPECT_LE(Rate(bounded, "palm-3cm-back all"), 0.15);
 }
 
 }  // namespace

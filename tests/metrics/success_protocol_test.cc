@@ -290,7 +290,10 @@ TEST(SuccessProtocolTest, RunningOverTheTimeLimitIsAnError) {
 // here by hand, not by the protocol's own code.
 class TwoFingerSqueeze : public ::testing::Test {
  protected:
-  void SetUp() override {
+  void SetUp() override { Load(-0.027); }
+
+  // The slider's tip centre at y = slider_y (the cube's face is at -0.02).
+  void Load(double slider_y) {
     dir_ = std::make_unique<gd::testing::ScratchDir>("two_finger_squeeze");
     const auto file = dir_->path() / "two_finger.xml";
     gd::testing::WriteFile(file, R"(<mujoco model="two_finger">
@@ -298,7 +301,8 @@ class TwoFingerSqueeze : public ::testing::Test {
   <worldbody>
     <body name="palm">
       <geom name="palm" type="box" size="0.01 0.01 0.01" pos="0 0 0.3"/>
-      <body name="slider" pos="0 -0.027 0">
+      <body name="slider" pos="0 )" + std::to_string(slider_y) +
+                                     R"( 0">
         <joint name="slide" type="slide" axis="0 1 0" range="-0.05 0.05"/>
         <geom name="slide_tip" type="sphere" size="0.005"/>
       </body>
@@ -357,10 +361,21 @@ TEST_F(TwoFingerSqueeze, TheBoundedSqueezeLeavesOutALinkThatCannotReachAndDampsT
   EXPECT_DOUBLE_EQ(Squeeze("force", 2.0).squeeze_delta[0], 0.3);
 }
 
+// MuJoCo's contact rows (a link already touching) push the same way as
+// FCL's gap rows: into the object. The slider 1 mm inside the face.
+TEST_F(TwoFingerSqueeze, ALinkAlreadyInsideIsPushedFurtherInNotPulledOut) {
+  Load(-0.024);
+  const auto bounded = Squeeze("bounded");
+  ASSERT_EQ(bounded.squeeze_delta.size(), 2u) << bounded.reason;
+  EXPECT_NEAR(bounded.squeeze_delta[0], (-0.001 + 0.01) / 1.1, 1e-5);
+  const auto force = Squeeze("force", 0.01);
+  EXPECT_NEAR(force.squeeze_delta[0], 0.01 / 5.0, 1e-6);
+}
+
 TEST(SuccessProtocolTest, TheSqueezeIsAPresetFieldAndUnknownOnesAreRefused) {
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet").squeeze, "force");
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet").version, 4);
-  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("jaw-lift-shake").squeeze, "force");
+  EXPECT_EQ(gd::metrics::SuccessProtocolPreset("jaw-lift-shake").squeeze, "least-norm");
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("postgrasp").squeeze, "least-norm");
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspnet-isaac").squeeze, "least-norm");
   EXPECT_EQ(gd::metrics::SuccessProtocolPreset("dexgraspbench").squeeze, "least-norm");
