@@ -123,6 +123,23 @@ TEST(SuccessProtocolTest, ThePoseBoundSeparatesJustWithinFromJustPast) {
   }
 }
 
+// `state` tested under `protocol` on a cube of half-size `half` (m) at the origin.
+gd::metrics::SuccessResult EvaluateOnCube(const gd::metrics::SuccessProtocol& protocol,
+                                          const gd::assets::HandModel& hand, double half,
+                                          const gd::assets::HandState& state) {
+  gd::assets::SceneObject object;
+  object.pieces = {
+      gd::testing::BoxMesh(Eigen::Vector3d::Constant(-half), Eigen::Vector3d::Constant(half))};
+  gd::metrics::ApplyToObject(protocol, object);
+  const auto scene =
+      gd::assets::CompileScene(hand, object, gd::metrics::SceneOptionsFor(protocol, hand.control));
+  const gd::metrics::ObjectDistance distance(object.pieces);
+  gd::assets::DataPtr d(mj_makeData(scene->model.get()));
+  gd::metrics::GraspToTest grasp;
+  grasp.grasp = state;
+  return gd::metrics::EvaluateSuccess(protocol, *scene, hand, grasp, distance, d.get());
+}
+
 // A hand that is a square tube around a 4 cm cube, frictionless: the cube
 // slides along the tube while touching all four walls.
 class TubeHand : public ::testing::Test {
@@ -147,8 +164,6 @@ class TubeHand : public ::testing::Test {
 </mujoco>
 )");
     hand_ = gd::assets::LoadHand(file.string());
-    object_.pieces = {
-        gd::testing::BoxMesh(Eigen::Vector3d::Constant(-0.02), Eigen::Vector3d::Constant(0.02))};
   }
 
   // The cube pulled along ±x at `acceleration` for 0.5 s per direction.
@@ -160,19 +175,11 @@ class TubeHand : public ::testing::Test {
     protocol.settle_time = 0;
     protocol.stop_when_decided = false;
     protocol.pull_acceleration = acceleration;
-    gd::assets::SceneObject object = object_;
-    gd::metrics::ApplyToObject(protocol, object);
-    const auto scene = gd::assets::CompileScene(
-        hand_, object, gd::metrics::SceneOptionsFor(protocol, hand_.control));
-    const gd::metrics::ObjectDistance distance(object.pieces);
-    gd::assets::DataPtr d(mj_makeData(scene->model.get()));
-    return gd::metrics::EvaluateSuccess(protocol, *scene, hand_, {{{}, {0.0}}, std::nullopt},
-                                        distance, d.get());
+    return EvaluateOnCube(protocol, hand_, 0.02, {{}, {0.0}});
   }
 
   std::unique_ptr<gd::testing::ScratchDir> dir_;
   gd::assets::HandModel hand_;
-  gd::assets::SceneObject object_;
 };
 
 TEST_F(TubeHand, ASlideWhileTouchingPassesTheContactRuleButNotTheBound) {
@@ -323,16 +330,7 @@ class TwoFingerSqueeze : public ::testing::Test {
     protocol.squeeze_force = force;
     protocol.test_time = 0.01;
     protocol.settle_time = 0;
-    gd::assets::SceneObject object;
-    object.pieces = {
-        gd::testing::BoxMesh(Eigen::Vector3d::Constant(-0.02), Eigen::Vector3d::Constant(0.02))};
-    gd::metrics::ApplyToObject(protocol, object);
-    const auto scene = gd::assets::CompileScene(
-        hand_, object, gd::metrics::SceneOptionsFor(protocol, hand_.control));
-    const gd::metrics::ObjectDistance distance(object.pieces);
-    gd::assets::DataPtr d(mj_makeData(scene->model.get()));
-    return gd::metrics::EvaluateSuccess(protocol, *scene, hand_, {{{}, {0.0, 0.0}}, std::nullopt},
-                                        distance, d.get());
+    return EvaluateOnCube(protocol, hand_, 0.02, {{}, {0.0, 0.0}});
   }
 
   std::unique_ptr<gd::testing::ScratchDir> dir_;
@@ -398,10 +396,11 @@ TEST(SuccessProtocolTest, FailedGraspsNameThePhaseTheyFailedIn) {
   options.support_z = -0.03;
   const auto scene = gd::assets::CompileScene(s.hand, s.object, options);
   gd::assets::DataPtr d(mj_makeData(scene->model.get()));
-  gd::assets::HandState far = s.Far();
-  far.X_WR.translation().z() = 0.3;
-  const auto lifted = gd::metrics::EvaluateSuccess(s.protocol, *scene, s.hand, {far, std::nullopt},
-                                                   *s.distance, d.get());
+  gd::metrics::GraspToTest far;
+  far.grasp = s.Far();
+  far.grasp.X_WR.translation().z() = 0.3;
+  const auto lifted =
+      gd::metrics::EvaluateSuccess(s.protocol, *scene, s.hand, far, *s.distance, d.get());
   EXPECT_EQ(lifted.failed_phase, "lift") << lifted.reason;
 }
 
